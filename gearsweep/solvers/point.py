@@ -1,0 +1,133 @@
+"""One parameter point: Python front of the compiled kernel (arrays in, a result out)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from gearsweep.models import Model
+from gearsweep.solvers import status as st
+from gearsweep.solvers.codegen import kernel_module
+
+RUNAWAY_LIMIT = 1e8
+
+
+@dataclass
+class PointResult:
+    """Outcome of :func:`integrate`.
+
+    Attributes
+    ----------
+    status : 0 ok, else a code of :mod:`gearsweep.solvers.status`
+    final_state : (dim,) state at the end of the last completed period
+    tangent : (dim, k) final tangent vectors (orthonormal when renormalized)
+    lyapunov : (k,) leading Lyapunov exponents per unit dimensionless time (NaN on failure)
+    poincare : (n_samples, n_obs) stroboscopic samples of the selected observables
+    rms : (n_obs,) RMS of the selected observables over the analysed periods
+    n_events : switching crossings located
+    history : (n_hist, dim) recorded states, or None
+    periods_done : forcing periods completed
+    """
+
+    status: int
+    final_state: np.ndarray
+    tangent: np.ndarray
+    lyapunov: np.ndarray
+    poincare: np.ndarray
+    rms: np.ndarray
+    n_events: int
+    history: np.ndarray | None
+    periods_done: int
+
+    @property
+    def message(self) -> str:
+        return st.MESSAGES.get(self.status, f"status {self.status}")
+
+
+def initial_tangents(dim: int, k: int) -> np.ndarray:
+    """(dim, k) fixed orthonormal start vectors, not aligned with any state axis."""
+    a = np.eye(dim) + 0.5 * np.ones((dim, dim)) + 0.25 * np.tri(dim, dim, -1)
+    q, _ = np.linalg.qr(a)
+    return np.ascontiguousarray(q[:, :k])
+
+
+def integrate(
+    model: Model,
+    p: np.ndarray,
+    period: float,
+    periodic: bool,
+    y0: np.ndarray,
+    *,
+    steps_per_period: int = 256,
+    transient_periods: int = 500,
+    periods: int = 2000,
+    exponents: int = 1,
+    observables: list[int] | None = None,
+    max_poincare: int = 200,
+    rms: bool = True,
+    locate: bool = True,
+    max_switches: int = 64,
+    tangents: np.ndarray | None = None,
+    renormalize: bool = True,
+    history_stride: int = 0,
+) -> PointResult:
+    """Integrate one point of ``model`` with packed parameters ``p`` from state ``y0`` at τ = 0.
+
+    ``tangents`` (dim, k) overrides the start vectors (k = ``exponents`` otherwise); with
+    ``renormalize=False`` and ``tangents = I`` the returned ``tangent`` after ``periods``
+    periods (no transient) is the monodromy matrix of the period map.
+    """
+    kern = kernel_module(model.name)
+    dim = model.dim
+    V0 = initial_tangents(dim, exponents) if tangents is None else tangents
+    V0 = np.ascontiguousarray(V0, dtype=np.float64).reshape(dim, -1)
+    obs_index = np.asarray(
+        list(range(len(model.observables))) if observables is None else observables, np.int64
+    )
+    n_hist = (periods * steps_per_period) // history_stride if history_stride > 0 else 0
+    hist = np.empty((n_hist, dim))
+    out = kern.integrate_point(
+        np.ascontiguousarray(y0, dtype=np.float64),
+        V0,
+        np.ascontiguousarray(p, dtype=np.float64),
+        float(period),
+        bool(periodic),
+        int(steps_per_period),
+        int(transient_periods),
+        int(periods),
+        bool(locate),
+        int(max_switches),
+        bool(renormalize),
+        obs_index,
+        int(max_poincare),
+        bool(rms),
+        int(history_stride),
+        hist,
+        float(RUNAWAY_LIMIT),
+    )
+    status, y, V, lyap, poincare, n_poincare, rms_v, n_events, n_hist_done, per = out
+    return PointResult(
+        status=int(status),
+        final_state=y,
+        tangent=V,
+        lyapunov=lyap,
+        poincare=poincare[:n_poincare],
+        rms=rms_v,
+        n_events=int(n_events),
+        history=hist[:n_hist_done] if history_stride > 0 else None,
+        periods_done=int(per),
+    )
+
+
+def monodromy(
+    model: Model, p: np.ndarray, period: float, periodic: bool, y0: np.ndarray,
+    steps_per_period: int = 256,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Period map y0 -> y(T) and its Jacobian (monodromy matrix, dim x dim) over one period."""
+    res = integrate(
+        model, p, period, periodic, y0, steps_per_period=steps_per_period,
+        transient_periods=0, periods=1, tangents=np.eye(model.dim), renormalize=False,
+        rms=False, max_poincare=1,
+    )
+    return res.final_state, res.tangent, res.status
