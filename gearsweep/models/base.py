@@ -52,6 +52,7 @@ class Parameter:
     minimum, maximum : inclusive bounds for scalars (``None`` = unbounded)
     exclusive_minimum : if True, ``minimum`` itself is not allowed
     nullable : whether ``null`` is a valid value
+    symbol : the symbol used in figures and tables (e.g. "b", "ζh")
     """
 
     name: str
@@ -64,6 +65,7 @@ class Parameter:
     maximum: float | None = None
     exclusive_minimum: bool = False
     nullable: bool = False
+    symbol: str = ""
 
     def check(self, value: Any) -> str | None:
         """Return None if ``value`` is valid, else a short reason (used in error messages)."""
@@ -114,6 +116,7 @@ class Model:
     dim, n_excitation, n_switch : array sizes of the numba functions
     observables : observable names, in the order ``observables()`` writes them
     observable_units : one unit string per observable
+    observable_labels : one axis label per observable (symbols, e.g. "λ")
     state_names : one name per state component
     pack : params dict (validated, defaults filled) -> flat float64 vector ``p``
     period : params dict -> forcing period in dimensionless time (Poincaré sampling interval)
@@ -133,6 +136,7 @@ class Model:
     n_switch: int
     observables: list[str]
     observable_units: list[str]
+    observable_labels: list[str]
     state_names: list[str]
     pack: Callable[[dict], np.ndarray]
     period: Callable[[dict], float]

@@ -201,22 +201,22 @@ MODEL = Model(
     module=__name__,
     parameters=[
         Parameter("zeta", "ζh, mesh damping ratio c_h / (2 m_e ω_n)", "-", 0.05,
-                  f"{SEED}, §1.4", minimum=0.0),
+                  f"{SEED}, §1.4", minimum=0.0, symbol="ζh"),
         Parameter("d3", "d3 = cos αn cos βm, axial direction cosine of the line of action; "
                   "null: from the two angles, or 1.0 if they are not given", "-", None,
                   f"{SEED}, §1.2 (F_z = d3 F_n)", minimum=0.0, exclusive_minimum=True,
-                  maximum=1.0, nullable=True),
+                  maximum=1.0, nullable=True, symbol="d3"),
         Parameter("pressure_angle_deg", "αn, normal pressure angle (used for d3 when d3 is "
                   "null)", "deg", None, f"{SEED}, §1.2", minimum=0.0, maximum=90.0,
-                  exclusive_minimum=False, nullable=True),
+                  exclusive_minimum=False, nullable=True, symbol="αn"),
         Parameter("spiral_angle_deg", "βm, mean spiral angle at mid face width (used for d3 "
                   "when d3 is null)", "deg", None, f"{SEED}, §1.2", minimum=0.0, maximum=90.0,
-                  nullable=True),
+                  nullable=True, symbol="βm"),
         Parameter("stiffness_harmonics", "κh(τ) = 1 + Σ a_r cos(r ωh τ + φ_r): [a_r, φ_r] "
                   "per harmonic r (ε = a_1)", "-, rad", [[0.2, 0.0]], f"{SEED}, §1.2 and §2",
                   kind=HARMONICS),
         Parameter("force_mean", "fm, dimensionless mean force T_pm / (m_e b_c ω_n² r_p)", "-",
-                  0.5, f"{SEED}, §1.4 and §2"),
+                  0.5, f"{SEED}, §1.4 and §2", symbol="fm"),
         Parameter("force_harmonics", "fv(τ) = Σ A_r cos(r ωF τ + φ_r): [A_r, φ_r] per "
                   "harmonic r", "-, rad", [[2.092, 0.0]], f"{SEED}, §1.4 and §2",
                   kind=HARMONICS),
@@ -224,18 +224,19 @@ MODEL = Model(
                   "φ_r), E_r in units of b_c; enters as fe = −e''", "-, rad", [],
                   f"{SEED}, §1.2 and §1.4", kind=HARMONICS),
         Parameter("omega", "ωh = Ω_h / ω_n, mesh frequency ratio", "-", 1.0, f"{SEED}, §2",
-                  minimum=0.0, exclusive_minimum=True),
+                  minimum=0.0, exclusive_minimum=True, symbol="ωh"),
         Parameter("omega_force", "ωF = Ω_F / ω_n, frequency of the fluctuating force; null: "
                   "equal to ωh", "-", None, f"{SEED}, §1.4", minimum=0.0,
-                  exclusive_minimum=True, nullable=True),
+                  exclusive_minimum=True, nullable=True, symbol="ωF"),
         Parameter("backlash", "b = b_m / b_c, half of the mean normal backlash, "
-                  "dimensionless", "-", 0.9, f"{SEED}, §1.2 and §2", minimum=0.0),
+                  "dimensionless", "-", 0.9, f"{SEED}, §1.2 and §2", minimum=0.0, symbol="b"),
     ],
     dim=DIM,
     n_excitation=N_EXCITATION,
     n_switch=N_SWITCH,
     observables=["mesh_displacement", "mesh_velocity"],
     observable_units=["b_c", "b_c ω_n"],
+    observable_labels=["λ", "λ'"],
     state_names=["lambda", "lambda_dot"],
     pack=pack,
     period=period,

@@ -1,0 +1,368 @@
+"""Plan -> joblib batches -> results -> store (DESIGN.md, "Data flow").
+
+Workers compute and return arrays; only the parent writes the store. Independent sweep points
+are batched into chunks; a continuation line (forward/backward) is one task, because each of
+its points starts from the final state of the previous one (seed 002), and lines run in
+parallel. No point depends on which worker computed it, so the numbers do not depend on the
+number of jobs or the backend.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gearsweep.analysis.classify import classify
+from gearsweep.config import dump_study, sweep_values
+from gearsweep.models import Model, get_model
+from gearsweep.solvers import status as st
+from gearsweep.solvers.point import integrate
+
+#: largest number of samples kept per time history of ``points``
+HISTORY_SAMPLES = 50_000
+
+
+class RunError(Exception):
+    """A run that cannot start (bad output path, missing backend); exit code 2."""
+
+
+@dataclass
+class RunReport:
+    """What a finished (or interrupted) run tells the command line."""
+
+    store: Path
+    elapsed_s: float
+    n_points: int
+    n_failed: int
+    interrupted: bool = False
+    lines: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
+
+
+# ---------------------------------------------------------------------------------------
+# One point
+
+
+def point_params(study: dict, parameter: str | None, value: Any) -> tuple[dict, dict]:
+    """(model params, solver settings) of one point: the study's, with ``parameter`` set."""
+    params = dict(study["model"]["params"])
+    solver = dict(study["solver"])
+    if parameter is not None:
+        if parameter.startswith("solver."):
+            solver[parameter.split(".", 1)[1]] = int(value)
+        else:
+            params[parameter] = float(value)
+    return params, solver
+
+
+def compute_point(model: Model, study: dict, params: dict, solver: dict,
+                  y0: np.ndarray | None, history: bool = False) -> dict:
+    """Integrate and classify one point; never raises for a numerical failure.
+
+    Returns a dict of arrays and scalars: status, message, lyapunov (k,), poincare
+    (n_samples, n_obs), rms (n_obs,), final_state (dim,), n_events, motion, period,
+    compute_s, and with ``history`` also t (T,) and state (T, dim).
+    """
+    analysis = study["analysis"]
+    k = int(analysis["lyapunov"]["exponents"])
+    obs_index = [model.observables.index(o) for o in analysis["poincare"]["observables"]]
+    t0 = time.perf_counter()
+    try:
+        if y0 is None:
+            init = solver.get("initial_state")
+            y0 = (np.asarray(init, float) if init is not None
+                  else model.default_initial_state(params))
+        n_steps = int(solver["steps_per_period"])
+        stride = 0
+        if history:
+            stride = max(1, math.ceil(int(solver["periods"]) * n_steps / HISTORY_SAMPLES))
+        T = model.period(params)
+        res = integrate(
+            model, model.pack(params), T, model.periodic_excitation(params), y0,
+            steps_per_period=n_steps,
+            transient_periods=int(solver["transient_periods"]),
+            periods=int(solver["periods"]),
+            exponents=k,
+            observables=obs_index,
+            max_poincare=int(analysis["poincare"]["max_points"]),
+            rms=bool(analysis["rms"]),
+            locate=bool(solver["locate_switching"]),
+            max_switches=int(solver["max_switches_per_step"]),
+            history_stride=stride,
+        )
+        cl = analysis["classify"]
+        lle = float(res.lyapunov[0]) if k > 0 else float("nan")
+        motion, period = classify(res.status, lle, res.poincare, cl["period_tolerance"],
+                                  cl["max_period"], cl["lle_zero_tolerance"])
+        out = {
+            "status": res.status,
+            "message": "" if res.status == st.OK else res.message,
+            "lyapunov": res.lyapunov,
+            "poincare": res.poincare,
+            "rms": res.rms,
+            "final_state": res.final_state,
+            "n_events": res.n_events,
+            "motion": motion,
+            "period": period,
+        }
+        if history:
+            h = T / n_steps
+            n = res.history.shape[0]
+            out["t"] = int(solver["transient_periods"]) * T + (np.arange(n) + 1) * stride * h
+            out["state"] = res.history
+    except Exception as exc:  # a bug or a bad value: record it, keep the study going
+        last = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        out = {
+            "status": st.EXCEPTION,
+            "message": last,
+            "lyapunov": np.full(k, np.nan),
+            "poincare": np.empty((0, len(obs_index))),
+            "rms": np.full(len(obs_index), np.nan),
+            "final_state": np.full(model.dim, np.nan),
+            "n_events": 0,
+            "motion": 0,
+            "period": 0,
+        }
+    out["compute_s"] = time.perf_counter() - t0
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# Tasks (run in workers: top-level functions, picklable arguments)
+
+
+def run_chunk(study: dict, direction: str, indices: list[int], values: list[float]) -> list:
+    """Independent points: each from the study's initial state."""
+    model = get_model(study["model"]["name"])
+    parameter = study["sweep"]["parameter"]
+    out = []
+    for i, v in zip(indices, values, strict=True):
+        params, solver = point_params(study, parameter, v)
+        out.append((direction, i, compute_point(model, study, params, solver, None)))
+    return out
+
+
+def run_line(study: dict, direction: str, indices: list[int], values: list[float],
+             y_start: list[float] | None) -> list:
+    """A continuation line: each point starts from the previous point's final state.
+
+    After a failed point the line restarts from the study's initial state.
+    """
+    model = get_model(study["model"]["name"])
+    parameter = study["sweep"]["parameter"]
+    y0 = None if y_start is None else np.asarray(y_start, float)
+    out = []
+    for i, v in zip(indices, values, strict=True):
+        params, solver = point_params(study, parameter, v)
+        res = compute_point(model, study, params, solver, y0)
+        out.append((direction, i, res))
+        y0 = res["final_state"] if res["status"] == st.OK else None
+    return out
+
+
+def run_history(study: dict, i: int, overrides: dict) -> tuple[int, dict, dict]:
+    """One entry of ``points``: a single parameter set with its time history kept."""
+    model = get_model(study["model"]["name"])
+    params, solver = point_params(study, None, None)
+    params.update({k: float(v) for k, v in overrides.items()})
+    return i, params, compute_point(model, study, params, solver, None, history=True)
+
+
+# ---------------------------------------------------------------------------------------
+# Plan
+
+
+def sweep_lines(study: dict) -> dict[str, np.ndarray]:
+    """{direction: values in sweep order}; a study without sweep has none."""
+    sweep = study.get("sweep")
+    if not sweep:
+        return {}
+    values = sweep_values(sweep)
+    direction = sweep["direction"]
+    if direction == "independent":
+        return {"independent": values}
+    up = np.sort(values)
+    lines = {}
+    if direction in ("forward", "both"):
+        lines["forward"] = up
+    if direction in ("backward", "both"):
+        lines["backward"] = up[::-1].copy()
+    return lines
+
+
+def default_jobs() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _tasks(study: dict, lines: dict[str, np.ndarray], done: dict[str, np.ndarray],
+           jobs: int, batch_size: int | None, writer) -> list[tuple]:
+    tasks: list[tuple] = []
+    for direction, values in lines.items():
+        todo = [i for i in range(len(values)) if not done[direction][i]]
+        if not todo:
+            continue
+        if direction == "independent":
+            size = batch_size or max(1, math.ceil(len(todo) / (4 * jobs)))
+            for c in range(0, len(todo), size):
+                idx = todo[c:c + size]
+                tasks.append((run_chunk, (study, direction, idx, [float(values[i]) for i in idx])))
+        else:
+            first = todo[0]
+            y_start = None
+            if first > 0:
+                y_prev = writer.final_state(direction, first - 1)
+                y_start = y_prev.tolist() if np.all(np.isfinite(y_prev)) else None
+            idx = list(range(first, len(values)))
+            tasks.append((run_line, (study, direction, idx, [float(values[i]) for i in idx],
+                                     y_start)))
+    for i, overrides in enumerate(study.get("points") or []):
+        tasks.append((run_history, (study, i, overrides)))
+    return tasks
+
+
+def warm_up(study: dict) -> float:
+    """Compile (or load from cache) the model's kernel in the parent before workers start,
+    so that workers load the cache instead of compiling it each. Returns seconds taken."""
+    t0 = time.perf_counter()
+    model = get_model(study["model"]["name"])
+    tiny = dict(study)
+    tiny["solver"] = dict(study["solver"], steps_per_period=8, transient_periods=0, periods=1)
+    compute_point(model, tiny, dict(study["model"]["params"]), tiny["solver"], None)
+    return time.perf_counter() - t0
+
+
+def _parallel_results(tasks: list[tuple], jobs: int, backend: str, scheduler: str | None):
+    """Yield each task's return value as it completes."""
+    if jobs == 1 and backend == "loky":
+        for fn, args in tasks:
+            yield fn(*args)
+        return
+    from joblib import Parallel, delayed, parallel_config
+
+    if backend == "dask":
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise RunError(
+                "the dask backend needs dask and distributed: pip install 'dask[distributed]'"
+            ) from None
+        client = Client(scheduler) if scheduler else Client(processes=True, n_workers=jobs)
+        try:
+            with parallel_config(backend="dask"):
+                yield from Parallel(n_jobs=-1, return_as="generator_unordered")(
+                    delayed(fn)(*args) for fn, args in tasks
+                )
+        finally:
+            client.close()
+        return
+    yield from Parallel(n_jobs=jobs, backend="loky", return_as="generator_unordered")(
+        delayed(fn)(*args) for fn, args in tasks
+    )
+
+
+def run_study(study: dict, out: Path, *, jobs: int | None = None, backend: str | None = None,
+              scheduler: str | None = None, resume: bool = False, overwrite: bool = False,
+              quiet: bool = False, command: str = "") -> RunReport:
+    """Run a resolved study into the store ``out`` (see SPEC.md)."""
+    from gearsweep.store import StoreWriter, partial_path
+
+    out = Path(out)
+    if out.exists() and not overwrite:
+        raise RunError(f"{out} exists; pass --overwrite to replace it")
+    if resume and not partial_path(out).exists():
+        raise RunError(f"--resume: no interrupted run at {partial_path(out)}")
+    run_cfg = study["run"]
+    jobs = jobs or run_cfg.get("jobs") or default_jobs()
+    backend = backend or run_cfg.get("backend") or "loky"
+    scheduler = scheduler or run_cfg.get("scheduler")
+    model = get_model(study["model"]["name"])
+    lines = sweep_lines(study)
+    parameter = study["sweep"]["parameter"] if lines else None
+    obs = study["analysis"]["poincare"]["observables"]
+    sweep_meta = None
+    if lines:
+        if parameter.startswith("solver."):
+            label, unit = parameter.split(".", 1)[1].replace("_", " "), "-"
+        else:
+            par = model.parameter(parameter)
+            label = par.symbol or parameter
+            unit = par.unit
+        sweep_meta = {
+            "parameter": parameter,
+            "parameter_label": label,
+            "parameter_unit": unit,
+            "observables": obs,
+            "observable_labels": [model.observable_labels[model.observables.index(o)]
+                                  for o in obs],
+            "observable_units": [model.observable_units[model.observables.index(o)]
+                                 for o in obs],
+            "state_names": model.state_names,
+            "lines": lines,
+        }
+    sizes = {
+        "max_points": int(study["analysis"]["poincare"]["max_points"]),
+        "exponents": int(study["analysis"]["lyapunov"]["exponents"]),
+        "dim": model.dim,
+    }
+    extra = {
+        "derived_params": model.derived(study["model"]["params"]),
+        "jobs": int(jobs),
+        "backend": backend,
+    }
+    writer = StoreWriter(out, dump_study(study), study["study"], model.name, sweep_meta, sizes,
+                         command, extra, resume=resume)
+    t0 = time.perf_counter()
+    n_points = sum(len(v) for v in lines.values()) + len(study.get("points") or [])
+    done = {d: writer.done_mask(d) for d in lines}
+    n_failed = 0
+    interrupted = False
+    bar = None
+    try:
+        tasks = _tasks(study, lines, done, jobs, run_cfg.get("batch_size"), writer)
+        warm_up(study)
+        if not quiet and sys.stderr.isatty():
+            from tqdm import tqdm
+
+            bar = tqdm(total=n_points, initial=int(sum(m.sum() for m in done.values())),
+                       unit="pt", desc=study["study"], file=sys.stderr)
+        for result in _parallel_results(tasks, jobs, backend, scheduler):
+            if isinstance(result, tuple):  # run_history
+                i, params, res = result
+                writer.write_history(i, params, res.pop("t", np.empty(0)),
+                                     res.pop("state", np.empty((0, model.dim))), res)
+                n_failed += res["status"] != st.OK
+                count = 1
+            else:
+                for direction, i, res in result:
+                    writer.write_point(direction, i, res)
+                count = len(result)
+            writer.flush()
+            if bar is not None:
+                bar.update(count)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        if bar is not None:
+            bar.close()
+    elapsed = time.perf_counter() - t0
+    if interrupted:
+        writer.close(elapsed)
+        return RunReport(partial_path(out), elapsed, n_points, 0, interrupted=True)
+    summary_lines = {}
+    for direction in lines:
+        d = writer.f["sweep"][direction]
+        summary_lines[direction] = {k: d[k][()] for k in
+                                    ("values", "motion", "period", "status", "lyapunov")}
+        n_failed += int(np.sum(summary_lines[direction]["status"] != 0))
+    path = writer.finish(elapsed)
+    return RunReport(path, elapsed, n_points, n_failed, lines=summary_lines)
