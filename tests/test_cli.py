@@ -1,0 +1,148 @@
+"""Every command through click's CliRunner: outputs, exit codes, nothing written on bad input."""
+
+from __future__ import annotations
+
+import textwrap
+
+import h5py
+import pytest
+from click.testing import CliRunner
+
+from gearsweep.cli import main
+
+STUDY = textwrap.dedent("""\
+    study: cli_small
+    model:
+      name: sbg_mesh
+      params: {d3: 1.0}
+    solver: {steps_per_period: 64, transient_periods: 20, periods: 40}
+    sweep:
+      parameter: backlash
+      values: {start: 0.0, stop: 2.0, num: 5}
+      direction: both
+    """)
+
+
+@pytest.fixture()
+def study_file(tmp_path):
+    p = tmp_path / "study.yaml"
+    p.write_text(STUDY)
+    return p
+
+
+def invoke(*args, cwd=None):
+    runner = CliRunner()
+    return runner.invoke(main, [str(a) for a in args], catch_exceptions=False)
+
+
+def test_help_lists_commands():
+    r = invoke("--help")
+    assert r.exit_code == 0
+    for cmd in ("run", "plot", "validate", "info", "models", "table"):
+        assert cmd in r.output
+
+
+def test_run_info_table_plot(study_file, tmp_path):
+    out = tmp_path / "s.h5"
+    r = invoke("run", study_file, "--out", out, "-j", "1")
+    assert r.exit_code == 0, r.output
+    assert "forward sweep of backlash" in r.output and "backward" in r.output
+    assert out.exists()
+    r = invoke("info", out)
+    assert r.exit_code == 0
+    assert "cli_small" in r.output and "forward: backlash in [0, 2], 5 points, 5 done" in r.output
+    r = invoke("table", out)
+    assert r.exit_code == 0 and r.output.startswith("| direction | backlash from |")
+    r = invoke("table", out, "--csv")
+    assert r.exit_code == 0
+    rows = r.output.strip().splitlines()
+    assert rows[0].startswith("direction,backlash from,backlash to,motion")
+    assert all(len(row.split(",")) == 7 for row in rows)
+    r = invoke("plot", out, "--out-dir", tmp_path / "fig")
+    assert r.exit_code == 0
+    png = tmp_path / "fig" / "bifurcation.png"
+    assert png.exists() and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    r = invoke("plot", out, "--out-dir", tmp_path / "fig", "--format", "pdf", "--kind", "rms")
+    assert r.exit_code == 0 and (tmp_path / "fig" / "rms.pdf").exists()
+
+
+def test_run_refuses_existing_store_without_overwrite(study_file, tmp_path):
+    out = tmp_path / "s.h5"
+    out.write_bytes(b"keep me")
+    r = invoke("run", study_file, "--out", out, "-j", "1")
+    assert r.exit_code == 2 and "--overwrite" in r.output
+    assert out.read_bytes() == b"keep me"
+
+
+def test_run_exit_1_when_points_fail(tmp_path):
+    p = tmp_path / "fail.yaml"
+    p.write_text(STUDY.replace("parameter: backlash", "parameter: force_mean").replace(
+        "values: {start: 0.0, stop: 2.0, num: 5}", "values: [0.5, 1.0e12]").replace(
+        "direction: both", "direction: independent"))
+    out = tmp_path / "fail.h5"
+    r = invoke("run", p, "--out", out, "-j", "1", "-q")
+    assert r.exit_code == 1
+    assert "1 point(s) failed" in r.output
+    with h5py.File(out) as f:
+        assert list(f["sweep/independent/status"][()] != 0) == [False, True]
+
+
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("study: x\nmodel: {name: sbg_mesh}\nsolver: {step_per_period: 64}\n",
+         "Did you mean `steps_per_period`?"),
+        ("study: x\nmodel: {name: spur}\n", "sbg_mesh"),
+        ("study: x\nmodel: {name: sbg_mesh, params: {backlash: -1}}\n", "must be >= 0"),
+        ("study: x\nmodel: {name: sbg_mesh}\nsolver: {periods: 0}\n", "solver.periods"),
+        ("study: x\nmodel: {name: sbg_mesh\n", "line"),
+        ("study: x\nmodel: {name: sbg_mesh}\nsweep: {parameter: gap, values: [1]}\n", "gap"),
+        ("study: x\nmodel: {name: sbg_mesh}\nstochastic: {mean: [0.9], variance: [0.0]}\n",
+         "stochastic"),
+    ],
+)
+def test_bad_study_exit_2_nothing_written(tmp_path, text, expected):
+    p = tmp_path / "bad.yaml"
+    p.write_text(text)
+    out = tmp_path / "never.h5"
+    for cmd in (["validate", p], ["run", p, "--out", out]):
+        r = invoke(*cmd)
+        if cmd[0] == "validate" and expected == "stochastic":
+            assert r.exit_code == 0  # valid file; only `run` refuses the unimplemented section
+            continue
+        assert r.exit_code == 2, r.output
+        assert expected in r.output
+        assert "Traceback" not in r.output
+    assert not out.exists() and not (tmp_path / "never.h5.partial").exists()
+
+
+def test_missing_file_and_bad_override(tmp_path, study_file):
+    r = invoke("run", tmp_path / "nope.yaml")
+    assert r.exit_code == 2 and "not found" in r.output
+    r = invoke("validate", study_file, "--set", "solver.periods")
+    assert r.exit_code == 2 and "solver.periods" in r.output
+    r = invoke("validate", study_file, "--set", "solver.periods=7")
+    assert r.exit_code == 0 and "periods: 7" in r.output
+
+
+def test_validate_prints_resolved_defaults(study_file):
+    r = invoke("validate", study_file)
+    assert r.exit_code == 0
+    assert "steps_per_period: 64" in r.output and "zeta: 0.05" in r.output
+    assert "max_points: 200" in r.output
+
+
+def test_models():
+    r = invoke("models")
+    assert r.exit_code == 0 and "sbg_mesh" in r.output
+    r = invoke("models", "sbg_mesh")
+    assert r.exit_code == 0
+    assert "backlash  [-]  default 0.9" in r.output and "seed 000" in r.output
+    r = invoke("models", "nope")
+    assert r.exit_code == 2 and "sbg_mesh" in r.output
+
+
+def test_info_and_plot_on_missing_store(tmp_path):
+    assert invoke("info", tmp_path / "none.h5").exit_code == 2
+    assert invoke("plot", tmp_path / "none.h5").exit_code == 2
+    assert invoke("table", tmp_path / "none.h5").exit_code == 2
