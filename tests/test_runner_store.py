@@ -162,3 +162,11 @@ def test_newer_schema_refused(tmp_path):
         f.attrs["schema_version"] = 99
     with pytest.raises(StoreError, match="schema version 99"):
         open_store(p)
+
+
+def test_dask_backend_matches_loky(tmp_path):
+    pytest.importorskip("distributed")
+    study = small()
+    a = run_study(study, tmp_path / "loky.h5", jobs=2, quiet=True)
+    b = run_study(study, tmp_path / "dask.h5", jobs=2, backend="dask", quiet=True)
+    _same(_read(a.store), _read(b.store))
