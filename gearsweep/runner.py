@@ -1,10 +1,10 @@
 """Plan -> joblib batches -> results -> store (DESIGN.md, "Data flow").
 
 Workers compute and return arrays; only the parent writes the store. Independent sweep points
-are batched into chunks; a continuation line (forward/backward) is one task, because each of
-its points starts from the final state of the previous one (seed 002), and lines run in
-parallel. No point depends on which worker computed it, so the numbers do not depend on the
-number of jobs or the backend.
+are batched into chunks; a continuation line (forward/backward) runs as a chain of segments,
+each submitted when the previous one returns, because every point starts from the final state
+of the previous one (seed 002); different lines run in parallel. No point depends on which
+worker computed it, so the numbers do not depend on the number of jobs or the backend.
 """
 
 from __future__ import annotations
@@ -14,6 +14,8 @@ import os
 import sys
 import time
 import traceback
+from concurrent.futures import FIRST_COMPLETED, Future, wait
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -204,15 +206,32 @@ def default_jobs() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _tasks(study: dict, lines: dict[str, np.ndarray], done: dict[str, np.ndarray],
-           jobs: int, batch_size: int | None, writer) -> list[tuple]:
+#: points per task of a continuation line (the next segment starts from this one's end)
+LINE_SEGMENT = 16
+#: most points per task of an independent sweep
+MAX_CHUNK = 64
+
+
+@dataclass
+class _Line:
+    """Scheduling state of one continuation line."""
+
+    direction: str
+    values: np.ndarray
+    next_index: int
+
+
+def _first_tasks(study: dict, lines: dict[str, np.ndarray], done: dict[str, np.ndarray],
+                 jobs: int, batch_size: int | None, writer) -> list[tuple]:
+    """Tasks that can start at once: every independent chunk, the first segment of each
+    continuation line (from the last point done when resuming), every kept point."""
     tasks: list[tuple] = []
     for direction, values in lines.items():
         todo = [i for i in range(len(values)) if not done[direction][i]]
         if not todo:
             continue
         if direction == "independent":
-            size = batch_size or max(1, math.ceil(len(todo) / (4 * jobs)))
+            size = batch_size or min(MAX_CHUNK, max(1, math.ceil(len(todo) / (8 * jobs))))
             for c in range(0, len(todo), size):
                 idx = todo[c:c + size]
                 tasks.append((run_chunk, (study, direction, idx, [float(values[i]) for i in idx])))
@@ -221,13 +240,21 @@ def _tasks(study: dict, lines: dict[str, np.ndarray], done: dict[str, np.ndarray
             y_start = None
             if first > 0:
                 y_prev = writer.final_state(direction, first - 1)
-                y_start = y_prev.tolist() if np.all(np.isfinite(y_prev)) else None
-            idx = list(range(first, len(values)))
-            tasks.append((run_line, (study, direction, idx, [float(values[i]) for i in idx],
-                                     y_start)))
+                y_start = y_prev if np.all(np.isfinite(y_prev)) else None
+            line = _Line(direction, values, first)
+            tasks.append(_next_segment(study, line, y_start, batch_size))
     for i, overrides in enumerate(study.get("points") or []):
         tasks.append((run_history, (study, i, overrides)))
     return tasks
+
+
+def _next_segment(study: dict, line: _Line, y_start, batch_size: int | None) -> tuple:
+    size = batch_size or LINE_SEGMENT
+    idx = list(range(line.next_index, min(line.next_index + size, len(line.values))))
+    line.next_index = idx[-1] + 1
+    y = None if y_start is None else np.asarray(y_start, float).tolist()
+    return (run_line, (study, line.direction, idx, [float(line.values[i]) for i in idx], y),
+            line)
 
 
 def warm_up(study: dict) -> float:
@@ -241,33 +268,71 @@ def warm_up(study: dict) -> float:
     return time.perf_counter() - t0
 
 
-def _parallel_results(tasks: list[tuple], jobs: int, backend: str, scheduler: str | None):
-    """Yield each task's return value as it completes."""
-    if jobs == 1 and backend == "loky":
-        for fn, args in tasks:
-            yield fn(*args)
-        return
-    from joblib import Parallel, delayed, parallel_config
+class _InProcess:
+    """Executor stand-in for ``jobs = 1``: runs each task when it is submitted."""
 
+    def submit(self, fn, *args):
+        fut: Future = Future()
+        try:
+            fut.set_result(fn(*args))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller like a pool would
+            fut.set_exception(exc)
+        return fut
+
+    def shutdown(self, wait: bool = True, cancel_futures: bool = False) -> None:
+        pass
+
+
+@contextmanager
+def _executor(jobs: int, backend: str, scheduler: str | None):
+    """A concurrent.futures-style executor: joblib's loky pool, a Dask client, or in-process."""
     if backend == "dask":
         try:
             from dask.distributed import Client
         except ImportError:
             raise RunError(
-                "the dask backend needs dask and distributed: pip install 'dask[distributed]'"
+                "the dask backend needs dask and distributed: pip install 'gearsweep[dask]'"
             ) from None
-        client = Client(scheduler) if scheduler else Client(processes=True, n_workers=jobs)
+        client = Client(scheduler) if scheduler else Client(processes=True, n_workers=jobs,
+                                                            threads_per_worker=1)
         try:
-            with parallel_config(backend="dask"):
-                yield from Parallel(n_jobs=-1, return_as="generator_unordered")(
-                    delayed(fn)(*args) for fn, args in tasks
-                )
+            yield client.get_executor()
         finally:
             client.close()
         return
-    yield from Parallel(n_jobs=jobs, backend="loky", return_as="generator_unordered")(
-        delayed(fn)(*args) for fn, args in tasks
-    )
+    if jobs == 1:
+        yield _InProcess()
+        return
+    from joblib.externals.loky import get_reusable_executor
+
+    ex = get_reusable_executor(max_workers=jobs, timeout=60)
+    try:
+        yield ex
+    except BaseException:
+        ex.shutdown(wait=False, kill_workers=True)
+        raise
+
+
+def _results(study: dict, first: list[tuple], jobs: int, backend: str, scheduler: str | None,
+             batch_size: int | None):
+    """Yield task results as they complete; continuation lines are submitted segment by
+    segment, each from the final state of the previous one."""
+    with _executor(jobs, backend, scheduler) as ex:
+        running = {}
+        for task in first:
+            fn, args = task[0], task[1]
+            running[ex.submit(fn, *args)] = task[2] if len(task) > 2 else None
+        while running:
+            finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
+            for fut in finished:
+                line = running.pop(fut)
+                result = fut.result()
+                if line is not None and line.next_index < len(line.values):
+                    last = result[-1][2]
+                    y = last["final_state"] if last["status"] == st.OK else None
+                    task = _next_segment(study, line, y, batch_size)
+                    running[ex.submit(task[0], *task[1])] = line
+                yield result
 
 
 def run_study(study: dict, out: Path, *, jobs: int | None = None, backend: str | None = None,
@@ -328,14 +393,15 @@ def run_study(study: dict, out: Path, *, jobs: int | None = None, backend: str |
     interrupted = False
     bar = None
     try:
-        tasks = _tasks(study, lines, done, jobs, run_cfg.get("batch_size"), writer)
+        first = _first_tasks(study, lines, done, jobs, run_cfg.get("batch_size"), writer)
         warm_up(study)
         if not quiet and sys.stderr.isatty():
             from tqdm import tqdm
 
             bar = tqdm(total=n_points, initial=int(sum(m.sum() for m in done.values())),
                        unit="pt", desc=study["study"], file=sys.stderr)
-        for result in _parallel_results(tasks, jobs, backend, scheduler):
+        for result in _results(study, first, jobs, backend, scheduler,
+                               run_cfg.get("batch_size")):
             if isinstance(result, tuple):  # run_history
                 i, params, res = result
                 writer.write_history(i, params, res.pop("t", np.empty(0)),
