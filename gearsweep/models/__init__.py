@@ -13,6 +13,16 @@ _MODULES = {
 }
 
 
+def register_model(name: str, module: str) -> None:
+    """Register (or replace) a model module under ``name``. The module must be importable by
+    that dotted path in every worker process and define ``MODEL`` and the numba functions."""
+    _MODULES[name] = module
+
+
+def unregister_model(name: str) -> None:
+    _MODULES.pop(name, None)
+
+
 def model_names() -> list[str]:
     return sorted(_MODULES)
 
@@ -24,4 +34,4 @@ def get_model(name: str) -> Model:
     return importlib.import_module(_MODULES[name]).MODEL
 
 
-__all__ = ["Model", "Parameter", "get_model", "model_names"]
+__all__ = ["Model", "Parameter", "get_model", "model_names", "register_model", "unregister_model"]
