@@ -1,4 +1,5 @@
-"""Model level: the reduced spiral bevel mesh equation of seed 000, §1.2–§2 (gearsweep.models.sbg_mesh).
+"""Model level: the reduced spiral bevel mesh equation of seed 000, §1.2–§2
+(gearsweep.models.sbg_mesh).
 
 Every expected value here is computed from the formulas of the module docstring (and of the
 seed), written out again in plain Python, never from the model's own functions.
@@ -269,14 +270,10 @@ def test_d3_direct_default_and_conflicts():
     assert MODEL.cross_check(one) is not None
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug: cos(radians(90)) = 6.1e-17 > 0, so αn = 90° (allowed by the parameter table) "
-    "passes the `d3 > 0` cross-check and gives d3 ≈ 6e-17 (no mesh stiffness, no damping)",
-)
 def test_d3_from_right_angle_is_rejected():
+    # cos(radians(90)) = 6.1e-17: must not pass as a positive d3 (no stiffness, no damping)
     prm = _params(d3=None, pressure_angle_deg=90.0, spiral_angle_deg=0.0)
-    assert MODEL.cross_check(prm) is not None
+    assert "d3" in MODEL.cross_check(prm)
 
 
 def test_pack_layout_round_trip():

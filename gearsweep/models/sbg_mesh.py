@@ -126,8 +126,8 @@ def _cross_check(params: dict) -> str | None:
         )
     if any(has_angles) and not all(has_angles):
         return "`pressure_angle_deg` and `spiral_angle_deg` must be given together"
-    if resolve_d3(params) <= 0.0:
-        return "d3 = cos αn cos βm must be > 0"
+    if resolve_d3(params) <= 1e-9:  # cos(90°) is 6e-17 in floating point, not 0
+        return "d3 = cos αn cos βm must be > 0 (αn and βm below 90°)"
     return None
 
 

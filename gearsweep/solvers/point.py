@@ -78,10 +78,10 @@ def integrate(
     ``renormalize=False`` and ``tangents = I`` the returned ``tangent`` after ``periods``
     periods (no transient) is the monodromy matrix of the period map.
     """
-    kern = kernel_module(model.name)
     dim = model.dim
     V0 = initial_tangents(dim, exponents) if tangents is None else tangents
     V0 = np.ascontiguousarray(V0, dtype=np.float64).reshape(dim, -1)
+    kern = kernel_module(model.name, V0.shape[1])
     obs_index = np.asarray(
         list(range(len(model.observables))) if observables is None else observables, np.int64
     )

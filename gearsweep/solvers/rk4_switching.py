@@ -32,7 +32,13 @@ import math
 import numpy as np
 from numba import njit
 
-from gearsweep.jit import kernel_function, kernel_inline
+from gearsweep.jit import (
+    kernel_function,
+    kernel_inline,
+    stack_array_1d,
+    stack_array_2d,
+    stack_array_3d,
+)
 from gearsweep.solvers._model_stub import (
     DIM,
     N_EXCITATION,
@@ -44,6 +50,9 @@ from gearsweep.solvers._model_stub import (
     rhs,
     switching,
 )
+
+# Number of tangent vectors, a compile-time constant: codegen writes one kernel per value.
+N_TANGENT = 1  # substituted by gearsweep.solvers.codegen
 
 # Status codes (gearsweep.solvers.status holds their messages)
 OK = 0
@@ -142,11 +151,11 @@ def _substeps(y, V, tau0, h, p, s, g, ge, gend, crossed, ew, ynew, Vnew, wy, wV,
         gtol = 1e-13 * scale
         for i in range(N_SWITCH):
             gend[i] = ge[i]
-            crossed[i] = (ge[i] >= 0.0) != (s[i] > 0.0)
+            crossed[i] = 1.0 if (ge[i] >= 0.0) != (s[i] > 0.0) else 0.0
         theta_min = rem
         i_min = -1
         for i in range(N_SWITCH):
-            if not crossed[i]:
+            if crossed[i] == 0.0:
                 continue
             a = 0.0
             fa = g[i]
@@ -196,7 +205,7 @@ def _substeps(y, V, tau0, h, p, s, g, ge, gend, crossed, ew, ynew, Vnew, wy, wV,
         s[i_min] = -s[i_min]
         for i in range(N_SWITCH):
             # coincident surfaces (e.g. backlash b = 0) switch together
-            if i != i_min and crossed[i]:
+            if i != i_min and crossed[i] != 0.0:
                 if (ge[i] >= 0.0) != (s[i] > 0.0) or abs(ge[i]) <= gtol:
                     s[i] = -s[i]
         events += 1
@@ -216,7 +225,7 @@ def integrate_point(y0, V0, p, period, periodic, steps_per_period, transient_per
     Parameters
     ----------
     y0 : (dim,) initial state at τ = 0
-    V0 : (DIM, k) initial tangent vectors (k = 0: no Lyapunov exponents)
+    V0 : (DIM, N_TANGENT) initial tangent vectors (N_TANGENT = 0: no Lyapunov exponents)
     p : packed model parameters (model's ``pack``)
     period : forcing period T (dimensionless time); Poincaré samples every T
     periodic : excitation is T-periodic (tabulate it once, evaluate it at τ mod T)
@@ -235,53 +244,63 @@ def integrate_point(y0, V0, p, period, periodic, steps_per_period, transient_per
     Returns
     -------
     status : int (OK, NONFINITE, RUNAWAY, SWITCH_LIMIT)
-    y : (dim,) final state, V : (DIM, k) final tangent vectors
-    lyapunov : (k,) exponents per unit dimensionless time (NaN unless status OK)
+    y : (dim,) final state, V : (DIM, N_TANGENT) final tangent vectors
+    lyapunov : (N_TANGENT,) exponents per unit dimensionless time (NaN unless status OK)
     poincare : (max_poincare, n_obs_out) samples, NaN-padded; n_poincare : count
     rms : (n_obs_out,)
     n_events : switching crossings located
     n_hist : rows written to hist
     periods_done : forcing periods completed
     """
-    k = V0.shape[1]
     n_out = obs_index.shape[0]
     y = y0.copy()
     V = V0.copy()
-    s = np.empty(N_SWITCH)
-    g = np.empty(N_SWITCH)
-    ge = np.empty(N_SWITCH)
-    gend = np.empty(N_SWITCH)
-    crossed = np.zeros(N_SWITCH, dtype=np.bool_)
-    ynew = np.empty(DIM)
-    Vnew = np.empty((DIM, k))
-    wy = np.empty((4, DIM))
-    wV = np.empty((4, DIM, k))
-    ytmp = np.empty(DIM)
-    Vtmp = np.empty((DIM, k))
-    jac = np.empty((DIM, DIM))
-    ew = np.empty((3, N_EXCITATION))
-    obs = np.empty(N_OBSERVABLES)
-    lsum = np.zeros(k)
     poincare = np.full((max_poincare, n_out), np.nan)
     rms = np.zeros(n_out)
-    lyap = np.full(k, np.nan)
+    lyap = np.full(N_TANGENT, np.nan)
     table = np.empty((2 * steps_per_period + 1, N_EXCITATION))
-
+    obs = np.empty(N_OBSERVABLES)
     out = _periods(y, V, p, period, periodic, steps_per_period, transient_periods, periods,
                    locate, max_switches, renormalize, obs_index, want_rms, hist_stride, hist,
-                   runaway_limit, s, g, ge, gend, crossed, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, ew,
-                   obs, lsum, poincare, rms, lyap, table)
+                   runaway_limit, obs, poincare, rms, lyap, table)
     status, n_poincare, n_events, n_hist, per = out
     return status, y, V, lyap, poincare, n_poincare, rms, n_events, n_hist, per
 
 
 @kernel_function
-def _periods(y, V, p, period, periodic, steps_per_period, transient_periods, periods, locate,
-             max_switches, renormalize, obs_index, want_rms, hist_stride, hist, runaway_limit,
-             s, g, ge, gend, crossed, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, ew, obs, lsum,
-             poincare, rms, lyap, table):
-    """The time loop of :func:`integrate_point` (all buffers allocated by the caller)."""
-    k = V.shape[1]
+def _periods(y_io, V_io, p, period, periodic, steps_per_period, transient_periods, periods,
+             locate, max_switches, renormalize, obs_index, want_rms, hist_stride, hist,
+             runaway_limit, obs, poincare, rms, lyap, table):
+    """The time loop of :func:`integrate_point`.
+
+    The state, the tangent vectors and every work array live on the stack of this function
+    (:func:`gearsweep.jit.stack_array_1d`): LLVM then knows that they overlap nothing, keeps
+    them in registers and forwards stores to loads, which halves the step time against heap
+    arrays passed in as arguments. ``y_io`` and ``V_io`` are copied in and out.
+    """
+    k = N_TANGENT
+    y = stack_array_1d(DIM)
+    V = stack_array_2d(DIM, N_TANGENT)
+    for i in range(DIM):
+        y[i] = y_io[i]
+        for c in range(k):
+            V[i, c] = V_io[i, c]
+    s = stack_array_1d(N_SWITCH)
+    g = stack_array_1d(N_SWITCH)
+    ge = stack_array_1d(N_SWITCH)
+    gend = stack_array_1d(N_SWITCH)
+    crossed = stack_array_1d(N_SWITCH)
+    ynew = stack_array_1d(DIM)
+    Vnew = stack_array_2d(DIM, N_TANGENT)
+    wy = stack_array_2d(4, DIM)
+    wV = stack_array_3d(4, DIM, N_TANGENT)
+    ytmp = stack_array_1d(DIM)
+    Vtmp = stack_array_2d(DIM, N_TANGENT)
+    jac = stack_array_2d(DIM, DIM)
+    ew = stack_array_2d(3, N_EXCITATION)
+    lsum = stack_array_1d(N_TANGENT)
+    for c in range(k):
+        lsum[c] = 0.0
     n_out = obs_index.shape[0]
     max_poincare = poincare.shape[0]
     n = steps_per_period
@@ -384,6 +403,10 @@ def _periods(y, V, p, period, periodic, steps_per_period, transient_periods, per
                 break
         per += 1
 
+    for i in range(DIM):
+        y_io[i] = y[i]
+        for c in range(k):
+            V_io[i, c] = V[i, c]
     if status == OK:
         t_analysed = periods * period
         for c in range(k):
