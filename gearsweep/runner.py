@@ -206,6 +206,31 @@ def default_jobs() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+#: rough cost of one RK4 step with one tangent vector (ns), for deciding on workers only
+STEP_COST_NS = 40.0
+#: rough cost of starting one worker process (import numba, load the cached kernel), s
+WORKER_START_S = 1.0
+
+
+def estimated_seconds(study: dict, n_points: int) -> float:
+    """Rough single-core compute time of a study (used only to choose the worker count)."""
+    sv = study["solver"]
+    steps = (sv["transient_periods"] + sv["periods"]) * sv["steps_per_period"]
+    k = int(study["analysis"]["lyapunov"]["exponents"])
+    return n_points * steps * STEP_COST_NS * (1 + 0.25 * k) * 1e-9
+
+
+def effective_jobs(jobs: int, study: dict, n_points: int, n_tasks: int) -> int:
+    """Workers actually started: at most ``jobs``, no more than there are tasks, and none
+    (in-process) when the whole study costs less than starting them. The numbers do not
+    depend on this choice."""
+    if jobs <= 1 or n_tasks <= 1:
+        return 1
+    if estimated_seconds(study, n_points) < 2.0 * WORKER_START_S * jobs:
+        return 1
+    return min(jobs, n_tasks)
+
+
 #: points per task of a continuation line (the next segment starts from this one's end)
 LINE_SEGMENT = 16
 #: most points per task of an independent sweep
@@ -337,8 +362,12 @@ def _results(study: dict, first: list[tuple], jobs: int, backend: str, scheduler
 
 def run_study(study: dict, out: Path, *, jobs: int | None = None, backend: str | None = None,
               scheduler: str | None = None, resume: bool = False, overwrite: bool = False,
-              quiet: bool = False, command: str = "") -> RunReport:
-    """Run a resolved study into the store ``out`` (see SPEC.md)."""
+              quiet: bool = False, command: str = "", auto_jobs: bool = True) -> RunReport:
+    """Run a resolved study into the store ``out`` (see SPEC.md).
+
+    ``jobs`` is the most worker processes to use; with ``auto_jobs`` a study too small to
+    pay for starting workers runs in-process (:func:`effective_jobs`).
+    """
     from gearsweep.store import StoreWriter, partial_path
 
     out = Path(out)
@@ -394,6 +423,10 @@ def run_study(study: dict, out: Path, *, jobs: int | None = None, backend: str |
     bar = None
     try:
         first = _first_tasks(study, lines, done, jobs, run_cfg.get("batch_size"), writer)
+        if backend == "loky" and auto_jobs:
+            todo = n_points - int(sum(m.sum() for m in done.values()))
+            jobs = effective_jobs(jobs, study, todo, len(first))
+        writer.f.attrs["jobs_used"] = int(jobs)
         warm_up(study)
         if not quiet and sys.stderr.isatty():
             from tqdm import tqdm

@@ -54,7 +54,9 @@ def _same(a, b):
 def test_jobs_1_and_2_identical(tmp_path, direction):
     study = small(sweep__direction=direction)
     r1 = run_study(study, tmp_path / "j1.h5", jobs=1, quiet=True)
-    r2 = run_study(study, tmp_path / "j2.h5", jobs=2, quiet=True)
+    r2 = run_study(study, tmp_path / "j2.h5", jobs=2, quiet=True, auto_jobs=False)
+    with h5py.File(r2.store) as f:
+        assert f.attrs["jobs_used"] == 2  # really ran in two worker processes
     assert r1.n_failed == 0 and r2.n_failed == 0
     _same(_read(r1.store), _read(r2.store))
 
@@ -109,7 +111,7 @@ def test_continuation_seeds_next_point(tmp_path):
 
 def test_failed_point_is_recorded_and_study_goes_on(tmp_path):
     study = small(sweep={"parameter": "force_mean", "values": [0.5, 1e12, 0.6]})
-    report = run_study(study, tmp_path / "fail.h5", jobs=2, quiet=True)
+    report = run_study(study, tmp_path / "fail.h5", jobs=2, quiet=True, auto_jobs=False)
     assert report.n_failed == 1
     with open_store(report.store) as f:
         d = f["sweep/independent"]
@@ -142,7 +144,8 @@ def test_resume_completes_interrupted_store(tmp_path):
             } | {"poincare": done["poincare"][i][:40]})
         w.close(1.0)
     assert partial_path(out).exists() and not out.exists()
-    resumed = run_study(study, out, jobs=2, quiet=True, resume=True, overwrite=True)
+    resumed = run_study(study, out, jobs=2, quiet=True, resume=True, overwrite=True,
+                        auto_jobs=False)
     assert resumed.store == out and not partial_path(out).exists()
     _same(_read(full.store), _read(out))
 
@@ -156,6 +159,16 @@ def test_resume_refuses_other_study(tmp_path):
         run_study(small(), out, jobs=1, quiet=True, resume=True, overwrite=True)
 
 
+def test_small_study_runs_in_process():
+    from gearsweep.runner import effective_jobs, estimated_seconds
+
+    study = small()
+    assert estimated_seconds(study, 9) < 0.1
+    assert effective_jobs(2, study, 9, 5) == 1
+    big = small(solver={"steps_per_period": 256, "transient_periods": 500, "periods": 2000})
+    assert effective_jobs(2, big, 401, 20) == 2 and effective_jobs(4, big, 401, 3) == 3
+
+
 def test_newer_schema_refused(tmp_path):
     p = tmp_path / "new.h5"
     with h5py.File(p, "w") as f:
@@ -167,6 +180,6 @@ def test_newer_schema_refused(tmp_path):
 def test_dask_backend_matches_loky(tmp_path):
     pytest.importorskip("distributed")
     study = small()
-    a = run_study(study, tmp_path / "loky.h5", jobs=2, quiet=True)
+    a = run_study(study, tmp_path / "loky.h5", jobs=2, quiet=True, auto_jobs=False)
     b = run_study(study, tmp_path / "dask.h5", jobs=2, backend="dask", quiet=True)
     _same(_read(a.store), _read(b.store))
