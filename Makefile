@@ -37,7 +37,7 @@ bench: $(STAMP)
 
 lint: $(STAMP_DEV)
 	$(VENV)/bin/ruff check gearsweep tests benchmarks
-	$(VENV)/bin/ruff format --check gearsweep/config.py gearsweep/plot
+	$(VENV)/bin/ruff format --check gearsweep tests benchmarks
 
 plots: $(STAMP)
 	$(GS) plot

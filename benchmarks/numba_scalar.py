@@ -50,15 +50,22 @@ def _field(y0, y1, v0, v1, ek, ef, zeta, d3, b, s0, s1):
 def _rk4(y0, y1, v0, v1, h, k1e, f1e, k2e, f2e, k3e, f3e, zeta, d3, b, s0, s1):
     hh = 0.5 * h
     a0, a1, c0, c1 = _field(y0, y1, v0, v1, k1e, f1e, zeta, d3, b, s0, s1)
-    b0, b1, d0, d1 = _field(y0 + hh * a0, y1 + hh * a1, v0 + hh * c0, v1 + hh * c1,
-                            k2e, f2e, zeta, d3, b, s0, s1)
-    e0, e1, g0, g1 = _field(y0 + hh * b0, y1 + hh * b1, v0 + hh * d0, v1 + hh * d1,
-                            k2e, f2e, zeta, d3, b, s0, s1)
-    q0, q1, r0, r1 = _field(y0 + h * e0, y1 + h * e1, v0 + h * g0, v1 + h * g1,
-                            k3e, f3e, zeta, d3, b, s0, s1)
+    b0, b1, d0, d1 = _field(
+        y0 + hh * a0, y1 + hh * a1, v0 + hh * c0, v1 + hh * c1, k2e, f2e, zeta, d3, b, s0, s1
+    )
+    e0, e1, g0, g1 = _field(
+        y0 + hh * b0, y1 + hh * b1, v0 + hh * d0, v1 + hh * d1, k2e, f2e, zeta, d3, b, s0, s1
+    )
+    q0, q1, r0, r1 = _field(
+        y0 + h * e0, y1 + h * e1, v0 + h * g0, v1 + h * g1, k3e, f3e, zeta, d3, b, s0, s1
+    )
     h6 = h / 6.0
-    return (y0 + h6 * (a0 + 2.0 * (b0 + e0) + q0), y1 + h6 * (a1 + 2.0 * (b1 + e1) + q1),
-            v0 + h6 * (c0 + 2.0 * (d0 + g0) + r0), v1 + h6 * (c1 + 2.0 * (d1 + g1) + r1))
+    return (
+        y0 + h6 * (a0 + 2.0 * (b0 + e0) + q0),
+        y1 + h6 * (a1 + 2.0 * (b1 + e1) + q1),
+        v0 + h6 * (c0 + 2.0 * (d0 + g0) + r0),
+        v1 + h6 * (c1 + 2.0 * (d1 + g1) + r1),
+    )
 
 
 @_kf
@@ -73,8 +80,9 @@ def _substeps(y, v, s, tau0, h, p):
         k1e, f1e = _exc(tau0 + off, p)
         k2e, f2e = _exc(tau0 + off + 0.5 * rem, p)
         k3e, f3e = _exc(tau0 + off + rem, p)
-        n0, n1, w0, w1 = _rk4(y[0], y[1], v[0], v[1], rem, k1e, f1e, k2e, f2e, k3e, f3e,
-                              zeta, d3, b, s[0], s[1])
+        n0, n1, w0, w1 = _rk4(
+            y[0], y[1], v[0], v[1], rem, k1e, f1e, k2e, f2e, k3e, f3e, zeta, d3, b, s[0], s[1]
+        )
         ge0 = n0 - b
         ge1 = n0 + b
         if (ge0 >= 0.0) == (s[0] > 0.0) and (ge1 >= 0.0) == (s[1] > 0.0):
@@ -110,8 +118,9 @@ def _substeps(y, v, s, tau0, h, p):
                     c = 0.5 * (a + bb)
                 k2e, f2e = _exc(tau0 + off + 0.5 * c, p)
                 k3e, f3e = _exc(tau0 + off + c, p)
-                n0, n1, w0, w1 = _rk4(y[0], y[1], v[0], v[1], c, k1e, f1e, k2e, f2e, k3e, f3e,
-                                      zeta, d3, b, s[0], s[1])
+                n0, n1, w0, w1 = _rk4(
+                    y[0], y[1], v[0], v[1], c, k1e, f1e, k2e, f2e, k3e, f3e, zeta, d3, b, s[0], s[1]
+                )
                 fc = n0 - b if i == 0 else n0 + b
                 if abs(fc) <= gtol or bb - a <= 1e-15 * h:
                     break
@@ -132,8 +141,9 @@ def _substeps(y, v, s, tau0, h, p):
                 i_min = i
         k2e, f2e = _exc(tau0 + off + 0.5 * theta_min, p)
         k3e, f3e = _exc(tau0 + off + theta_min, p)
-        n0, n1, w0, w1 = _rk4(y[0], y[1], v[0], v[1], theta_min, k1e, f1e, k2e, f2e, k3e, f3e,
-                              zeta, d3, b, s[0], s[1])
+        n0, n1, w0, w1 = _rk4(
+            y[0], y[1], v[0], v[1], theta_min, k1e, f1e, k2e, f2e, k3e, f3e, zeta, d3, b, s[0], s[1]
+        )
         y[0] = n0
         y[1] = n1
         v[0] = w0
@@ -183,9 +193,24 @@ def _periods(y, v, s, p, n, transient, periods, table, poincare, out):
     while per < total:
         analysed = per >= transient
         for j in range(n):
-            n0, n1, w0, w1 = _rk4(y0, y1, v0, v1, h, table[2 * j, 0], table[2 * j, 1],
-                                  table[2 * j + 1, 0], table[2 * j + 1, 1],
-                                  table[2 * j + 2, 0], table[2 * j + 2, 1], zeta, d3, b, s0, s1)
+            n0, n1, w0, w1 = _rk4(
+                y0,
+                y1,
+                v0,
+                v1,
+                h,
+                table[2 * j, 0],
+                table[2 * j, 1],
+                table[2 * j + 1, 0],
+                table[2 * j + 1, 1],
+                table[2 * j + 2, 0],
+                table[2 * j + 2, 1],
+                zeta,
+                d3,
+                b,
+                s0,
+                s1,
+            )
             if (n0 - b >= 0.0) != (s0 > 0.0) or (n0 + b >= 0.0) != (s1 > 0.0):
                 y[0] = y0
                 y[1] = y1

@@ -35,8 +35,10 @@ HERE = Path(__file__).resolve().parent
 OUT = HERE / "_build" / "variants"
 C_EXE = HERE / "_build" / "c_reference"
 
-K_CONST = ("    k = V.shape[1]\n    n_out = obs_index.shape[0]\n    max_poincare",
-           "    k = 1\n    n_out = obs_index.shape[0]\n    max_poincare")
+K_CONST = (
+    "    k = V.shape[1]\n    n_out = obs_index.shape[0]\n    max_poincare",
+    "    k = 1\n    n_out = obs_index.shape[0]\n    max_poincare",
+)
 
 # numba's lowering takes `noalias` from the compile flags, which njit does not expose; force it
 # while (and only while) the noalias variants compile.
@@ -105,8 +107,25 @@ def main(argv: list[str] | None = None) -> int:
     hist = np.empty((0, 2))
 
     def kernel_call(mod, rms=True):
-        return lambda: mod.integrate_point(y0, V0, p, period, True, 256, 500, 2000, True, 64,
-                                           True, obs, 200, rms, 0, hist, RUNAWAY_LIMIT)
+        return lambda: mod.integrate_point(
+            y0,
+            V0,
+            p,
+            period,
+            True,
+            256,
+            500,
+            2000,
+            True,
+            64,
+            True,
+            obs,
+            200,
+            rms,
+            0,
+            hist,
+            RUNAWAY_LIMIT,
+        )
 
     calls = {}
     for name, (mod, _) in modules.items():
@@ -135,9 +154,20 @@ def main(argv: list[str] | None = None) -> int:
             fn()
             best[name] = min(best[name], time.perf_counter() - t0)
         if have_c:
-            res = subprocess.run([str(C_EXE), repr(args.b), "256", "500", "2000", "1",
-                                  repr(float(v0[0])), repr(float(v0[1]))],
-                                 capture_output=True, text=True).stdout
+            res = subprocess.run(
+                [
+                    str(C_EXE),
+                    repr(args.b),
+                    "256",
+                    "500",
+                    "2000",
+                    "1",
+                    repr(float(v0[0])),
+                    repr(float(v0[1])),
+                ],
+                capture_output=True,
+                text=True,
+            ).stdout
             ms = float(res.split("ms_per_point=")[1].split()[0])
             best["C"] = min(best["C"], ms * 1e-3)
     if not have_c:
@@ -145,11 +175,14 @@ def main(argv: list[str] | None = None) -> int:
 
     ref = best["C"] if have_c else best["kernel"]
     print(f"\nb = {args.b}, 640,000 steps, best of {args.reps} (interleaved)")
-    print(f"  {'variant':<24} {'ms/point':>9} {'ns/step':>8} {'vs C' if have_c else 'vs kernel':>9}"
-          f"  LLE identical to kernel")
+    print(
+        f"  {'variant':<24} {'ms/point':>9} {'ns/step':>8} {'vs C' if have_c else 'vs kernel':>9}"
+        f"  LLE identical to kernel"
+    )
     for name, t in best.items():
-        same = "" if name == "C" else ("yes" if lle[name] == lle["kernel"] else
-                                       f"NO ({lle[name]!r})")
+        same = (
+            "" if name == "C" else ("yes" if lle[name] == lle["kernel"] else f"NO ({lle[name]!r})")
+        )
         print(f"  {name:<24} {t * 1e3:9.2f} {t * 1e9 / 640000:8.1f} {t / ref:8.2f}x  {same}")
     return 0
 

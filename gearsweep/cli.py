@@ -43,15 +43,34 @@ def main() -> None:
 
 @main.command()
 @click.argument("config", type=click.Path(dir_okay=False))
-@click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
-              help="Store path (default: results/<study>.h5).")
-@click.option("-j", "--jobs", type=click.IntRange(min=1), default=None,
-              help="Worker processes (default: run.jobs, else all cores).")
-@click.option("--backend", type=click.Choice(["loky", "dask"]), default=None,
-              help="joblib backend (default: run.backend, else loky).")
+@click.option(
+    "--out",
+    "out",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Store path (default: results/<study>.h5).",
+)
+@click.option(
+    "-j",
+    "--jobs",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Worker processes (default: run.jobs, else all cores).",
+)
+@click.option(
+    "--backend",
+    type=click.Choice(["loky", "dask"]),
+    default=None,
+    help="joblib backend (default: run.backend, else loky).",
+)
 @click.option("--scheduler", default=None, help="Dask scheduler address (with --backend dask).")
-@click.option("--set", "overrides", multiple=True, metavar="KEY.PATH=VALUE",
-              help="Override a study-file value (repeatable), e.g. --set solver.periods=100.")
+@click.option(
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="KEY.PATH=VALUE",
+    help="Override a study-file value (repeatable), e.g. --set solver.periods=100.",
+)
 @click.option("--resume", is_flag=True, help="Continue an interrupted run of the same study.")
 @click.option("--overwrite", is_flag=True, help="Replace an existing store.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar, no summary.")
@@ -62,34 +81,51 @@ def run(config, out, jobs, backend, scheduler, overrides, resume, overwrite, qui
 
     study = _load(config, overrides)
     if study.get("stochastic"):
-        _fail(f"{config}: `stochastic`: stochastic studies are not implemented in this version "
-              "(seed 000 §3 is planned); remove the section or set `--set stochastic=null`.")
+        _fail(
+            f"{config}: `stochastic`: stochastic studies are not implemented in this version "
+            "(seed 000 §3 is planned); remove the section or set `--set stochastic=null`."
+        )
     out_path = Path(out) if out else Path("results") / f"{study['study']}.h5"
     command = shlex.join(["gearsweep", *sys.argv[1:]]) if sys.argv else "gearsweep run"
     try:
-        report = run_study(study, out_path, jobs=jobs, backend=backend, scheduler=scheduler,
-                           resume=resume, overwrite=overwrite or resume, quiet=quiet,
-                           command=command)
+        report = run_study(
+            study,
+            out_path,
+            jobs=jobs,
+            backend=backend,
+            scheduler=scheduler,
+            resume=resume,
+            overwrite=overwrite or resume,
+            quiet=quiet,
+            command=command,
+        )
     except (RunError, StoreError) as exc:
         _fail(str(exc))
         return
     if report.interrupted:
-        click.echo(f"interrupted after {report.elapsed_s:.1f} s; partial store {report.store} "
-                   "(continue with --resume)", err=True)
+        click.echo(
+            f"interrupted after {report.elapsed_s:.1f} s; partial store {report.store} "
+            "(continue with --resume)",
+            err=True,
+        )
         sys.exit(EXIT_INTERRUPTED)
     if not quiet:
         click.echo(_run_summary(study, report))
     if report.n_failed:
-        click.echo(f"{report.n_failed} point(s) failed; their status and message are in "
-                   f"{report.store}", err=True)
+        click.echo(
+            f"{report.n_failed} point(s) failed; their status and message are in {report.store}",
+            err=True,
+        )
         sys.exit(EXIT_FAILED_POINTS)
 
 
 def _run_summary(study: dict, report) -> str:
     from gearsweep.analysis.classify import intervals, motion_label
 
-    lines = [f"{study['study']}: {report.n_points} point(s) in {report.elapsed_s:.1f} s "
-             f"-> {report.store}"]
+    lines = [
+        f"{study['study']}: {report.n_points} point(s) in {report.elapsed_s:.1f} s "
+        f"-> {report.store}"
+    ]
     parameter = study["sweep"]["parameter"] if study.get("sweep") else None
     for direction, d in report.lines.items():
         runs = intervals(d["values"], d["motion"], d["period"])
@@ -101,7 +137,7 @@ def _run_summary(study: dict, report) -> str:
         shown = runs if len(runs) <= 40 else runs[:20] + [None] + runs[-19:]
         positions = []
         for r in runs:
-            positions.append(order[pos:pos + r["points"]])
+            positions.append(order[pos : pos + r["points"]])
             pos += r["points"]
         for r, idx in zip(runs, positions, strict=True):
             if r not in shown:
@@ -110,9 +146,11 @@ def _run_summary(study: dict, report) -> str:
             if lle is not None:
                 vals = lle[idx]
                 rng = f"[{vals.min():+.4f}, {vals.max():+.4f}]"
-            lines.append(f"  {r['start']:>10.5g} {r['stop']:>10.5g}  "
-                         f"{motion_label(r['motion'], r['period']):<16} {r['points']:>6}  "
-                         f"{rng:>20}")
+            lines.append(
+                f"  {r['start']:>10.5g} {r['stop']:>10.5g}  "
+                f"{motion_label(r['motion'], r['period']):<16} {r['points']:>6}  "
+                f"{rng:>20}"
+            )
         if len(runs) > 40:
             lines.append(f"  ... {len(runs) - 39} more in `gearsweep table {report.store}`")
     return "\n".join(lines)
@@ -120,8 +158,13 @@ def _run_summary(study: dict, report) -> str:
 
 @main.command()
 @click.argument("config", type=click.Path(dir_okay=False))
-@click.option("--set", "overrides", multiple=True, metavar="KEY.PATH=VALUE",
-              help="Override a study-file value (repeatable).")
+@click.option(
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="KEY.PATH=VALUE",
+    help="Override a study-file value (repeatable).",
+)
 def validate(config, overrides) -> None:
     """Check CONFIG and print it resolved, with defaults filled in. Writes nothing."""
     from gearsweep.config import dump_study
@@ -131,11 +174,16 @@ def validate(config, overrides) -> None:
 
 @main.command()
 @click.argument("stores", nargs=-1, type=click.Path(dir_okay=False))
-@click.option("--format", "fmt", type=click.Choice(["png", "pdf", "svg"]), default="png",
-              show_default=True)
+@click.option(
+    "--format", "fmt", type=click.Choice(["png", "pdf", "svg"]), default="png", show_default=True
+)
 @click.option("--kind", "kinds", multiple=True, help="Figure kind(s) to render (repeatable).")
-@click.option("--out-dir", type=click.Path(file_okay=False), default=None,
-              help="Output folder (default: <store folder>/<study>/).")
+@click.option(
+    "--out-dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="Output folder (default: <store folder>/<study>/).",
+)
 def plot(stores, fmt, kinds, out_dir) -> None:
     """Render the figures of each STORE (default: the newest store in results/)."""
     from gearsweep.plot import KINDS, render
@@ -187,9 +235,11 @@ def info(store) -> None:
     for direction, d in s["sweeps"].items():
         counts = ", ".join(f"{k} {v}" for k, v in d["motion_counts"].items())
         rng = f"[{d['range'][0]:g}, {d['range'][1]:g}]" if d["range"] else "[]"
-        out.append(f"sweep     {direction}: {d['parameter']} in {rng}, {d['n']} points, "
-                   f"{d['done']} done, {d['failed']} failed; {counts}; "
-                   f"compute {d['compute_s']:.1f} s")
+        out.append(
+            f"sweep     {direction}: {d['parameter']} in {rng}, {d['n']} points, "
+            f"{d['done']} done, {d['failed']} failed; {counts}; "
+            f"compute {d['compute_s']:.1f} s"
+        )
     if s["points"]:
         out.append(f"points    {len(s['points'])} kept time histories")
     out.append("study file (resolved):")
@@ -241,8 +291,15 @@ def table(store, as_csv) -> None:
             click.echo(f"{store}: no tables in this store")
             return
         parameter = f["sweep"].attrs["parameter"]
-        header = ["direction", f"{parameter} from", f"{parameter} to", "motion", "points",
-                  "LLE min", "LLE max"]
+        header = [
+            "direction",
+            f"{parameter} from",
+            f"{parameter} to",
+            "motion",
+            "points",
+            "LLE min",
+            "LLE max",
+        ]
         rows = []
         for direction in f["sweep"]:
             d = f["sweep"][direction]
@@ -251,14 +308,22 @@ def table(store, as_csv) -> None:
             order = np.argsort(values, kind="stable")
             pos = 0
             for r in intervals(values, motion, period):
-                idx = order[pos:pos + r["points"]]
+                idx = order[pos : pos + r["points"]]
                 pos += r["points"]
                 lo = hi = float("nan")
                 if lle.shape[1]:
                     lo, hi = float(np.nanmin(lle[idx, 0])), float(np.nanmax(lle[idx, 0]))
-                rows.append([direction, f"{r['start']:.6g}", f"{r['stop']:.6g}",
-                             motion_label(r["motion"], r["period"]), str(r["points"]),
-                             f"{lo:.5f}", f"{hi:.5f}"])
+                rows.append(
+                    [
+                        direction,
+                        f"{r['start']:.6g}",
+                        f"{r['stop']:.6g}",
+                        motion_label(r["motion"], r["period"]),
+                        str(r["points"]),
+                        f"{lo:.5f}",
+                        f"{hi:.5f}",
+                    ]
+                )
     if as_csv:
         import csv
         import io

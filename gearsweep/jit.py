@@ -29,17 +29,25 @@ def _stack_array_codegen(context, builder, signature, args):
     # block with a constant size
     sizes = [t.literal_value for t in signature.args]
     dims = [context.get_constant(types.intp, v) for v in sizes]
-    data = cgutils.alloca_once(builder, context.get_value_type(types.float64),
-                               size=context.get_constant(types.intp, int(np.prod(sizes))))
+    data = cgutils.alloca_once(
+        builder,
+        context.get_value_type(types.float64),
+        size=context.get_constant(types.intp, int(np.prod(sizes))),
+    )
     ary = make_array(arrty)(context, builder)
     itemsize = context.get_constant(types.intp, 8)
     strides, acc = [], itemsize
     for d in reversed(dims):
         strides.insert(0, acc)
         acc = builder.mul(acc, d)
-    populate_array(ary, data=data, shape=cgutils.pack_array(builder, dims),
-                   strides=cgutils.pack_array(builder, strides), itemsize=itemsize,
-                   meminfo=None)
+    populate_array(
+        ary,
+        data=data,
+        shape=cgutils.pack_array(builder, dims),
+        strides=cgutils.pack_array(builder, strides),
+        itemsize=itemsize,
+        meminfo=None,
+    )
     return ary._getvalue()
 
 
@@ -60,7 +68,13 @@ def stack_array_1d(typingctx, n):
 @intrinsic(prefer_literal=True)
 def stack_array_2d(typingctx, n, m):
     """(n, m) float64 work array on the stack (see :func:`stack_array_1d`)."""
-    if not all(isinstance(t, types.IntegerLiteral) for t in (n, m,)):
+    if not all(
+        isinstance(t, types.IntegerLiteral)
+        for t in (
+            n,
+            m,
+        )
+    ):
         return None
     return types.Array(types.float64, 2, "C")(n, m), _stack_array_codegen
 
@@ -68,6 +82,13 @@ def stack_array_2d(typingctx, n, m):
 @intrinsic(prefer_literal=True)
 def stack_array_3d(typingctx, n, m, q):
     """(n, m, q) float64 work array on the stack (see :func:`stack_array_1d`)."""
-    if not all(isinstance(t, types.IntegerLiteral) for t in (n, m, q,)):
+    if not all(
+        isinstance(t, types.IntegerLiteral)
+        for t in (
+            n,
+            m,
+            q,
+        )
+    ):
         return None
     return types.Array(types.float64, 3, "C")(n, m, q), _stack_array_codegen

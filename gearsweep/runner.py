@@ -64,8 +64,14 @@ def point_params(study: dict, parameter: str | None, value: Any) -> tuple[dict, 
     return params, solver
 
 
-def compute_point(model: Model, study: dict, params: dict, solver: dict,
-                  y0: np.ndarray | None, history: bool = False) -> dict:
+def compute_point(
+    model: Model,
+    study: dict,
+    params: dict,
+    solver: dict,
+    y0: np.ndarray | None,
+    history: bool = False,
+) -> dict:
     """Integrate and classify one point; never raises for a numerical failure.
 
     Returns a dict of arrays and scalars: status, message, lyapunov (k,), poincare
@@ -79,15 +85,20 @@ def compute_point(model: Model, study: dict, params: dict, solver: dict,
     try:
         if y0 is None:
             init = solver.get("initial_state")
-            y0 = (np.asarray(init, float) if init is not None
-                  else model.default_initial_state(params))
+            y0 = (
+                np.asarray(init, float) if init is not None else model.default_initial_state(params)
+            )
         n_steps = int(solver["steps_per_period"])
         stride = 0
         if history:
             stride = max(1, math.ceil(int(solver["periods"]) * n_steps / HISTORY_SAMPLES))
         T = model.period(params)
         res = integrate(
-            model, model.pack(params), T, model.periodic_excitation(params), y0,
+            model,
+            model.pack(params),
+            T,
+            model.periodic_excitation(params),
+            y0,
             steps_per_period=n_steps,
             transient_periods=int(solver["transient_periods"]),
             periods=int(solver["periods"]),
@@ -101,8 +112,14 @@ def compute_point(model: Model, study: dict, params: dict, solver: dict,
         )
         cl = analysis["classify"]
         lle = float(res.lyapunov[0]) if k > 0 else float("nan")
-        motion, period = classify(res.status, lle, res.poincare, cl["period_tolerance"],
-                                  cl["max_period"], cl["lle_zero_tolerance"])
+        motion, period = classify(
+            res.status,
+            lle,
+            res.poincare,
+            cl["period_tolerance"],
+            cl["max_period"],
+            cl["lle_zero_tolerance"],
+        )
         out = {
             "status": res.status,
             "message": "" if res.status == st.OK else res.message,
@@ -151,8 +168,13 @@ def run_chunk(study: dict, direction: str, indices: list[int], values: list[floa
     return out
 
 
-def run_line(study: dict, direction: str, indices: list[int], values: list[float],
-             y_start: list[float] | None) -> list:
+def run_line(
+    study: dict,
+    direction: str,
+    indices: list[int],
+    values: list[float],
+    y_start: list[float] | None,
+) -> list:
     """A continuation line: each point starts from the previous point's final state.
 
     After a failed point the line restarts from the study's initial state.
@@ -246,8 +268,14 @@ class _Line:
     next_index: int
 
 
-def _first_tasks(study: dict, lines: dict[str, np.ndarray], done: dict[str, np.ndarray],
-                 jobs: int, batch_size: int | None, writer) -> list[tuple]:
+def _first_tasks(
+    study: dict,
+    lines: dict[str, np.ndarray],
+    done: dict[str, np.ndarray],
+    jobs: int,
+    batch_size: int | None,
+    writer,
+) -> list[tuple]:
     """Tasks that can start at once: every independent chunk, the first segment of each
     continuation line (from the last point done when resuming), every kept point."""
     tasks: list[tuple] = []
@@ -258,7 +286,7 @@ def _first_tasks(study: dict, lines: dict[str, np.ndarray], done: dict[str, np.n
         if direction == "independent":
             size = batch_size or min(MAX_CHUNK, max(1, math.ceil(len(todo) / (8 * jobs))))
             for c in range(0, len(todo), size):
-                idx = todo[c:c + size]
+                idx = todo[c : c + size]
                 tasks.append((run_chunk, (study, direction, idx, [float(values[i]) for i in idx])))
         else:
             first = todo[0]
@@ -278,8 +306,7 @@ def _next_segment(study: dict, line: _Line, y_start, batch_size: int | None) -> 
     idx = list(range(line.next_index, min(line.next_index + size, len(line.values))))
     line.next_index = idx[-1] + 1
     y = None if y_start is None else np.asarray(y_start, float).tolist()
-    return (run_line, (study, line.direction, idx, [float(line.values[i]) for i in idx], y),
-            line)
+    return (run_line, (study, line.direction, idx, [float(line.values[i]) for i in idx], y), line)
 
 
 def warm_up(study: dict) -> float:
@@ -318,8 +345,11 @@ def _executor(jobs: int, backend: str, scheduler: str | None):
             raise RunError(
                 "the dask backend needs dask and distributed: pip install 'gearsweep[dask]'"
             ) from None
-        client = Client(scheduler) if scheduler else Client(processes=True, n_workers=jobs,
-                                                            threads_per_worker=1)
+        client = (
+            Client(scheduler)
+            if scheduler
+            else Client(processes=True, n_workers=jobs, threads_per_worker=1)
+        )
         try:
             yield client.get_executor()
         finally:
@@ -338,8 +368,14 @@ def _executor(jobs: int, backend: str, scheduler: str | None):
         raise
 
 
-def _results(study: dict, first: list[tuple], jobs: int, backend: str, scheduler: str | None,
-             batch_size: int | None):
+def _results(
+    study: dict,
+    first: list[tuple],
+    jobs: int,
+    backend: str,
+    scheduler: str | None,
+    batch_size: int | None,
+):
     """Yield task results as they complete; continuation lines are submitted segment by
     segment, each from the final state of the previous one."""
     with _executor(jobs, backend, scheduler) as ex:
@@ -360,9 +396,19 @@ def _results(study: dict, first: list[tuple], jobs: int, backend: str, scheduler
                 yield result
 
 
-def run_study(study: dict, out: Path, *, jobs: int | None = None, backend: str | None = None,
-              scheduler: str | None = None, resume: bool = False, overwrite: bool = False,
-              quiet: bool = False, command: str = "", auto_jobs: bool = True) -> RunReport:
+def run_study(
+    study: dict,
+    out: Path,
+    *,
+    jobs: int | None = None,
+    backend: str | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    quiet: bool = False,
+    command: str = "",
+    auto_jobs: bool = True,
+) -> RunReport:
     """Run a resolved study into the store ``out`` (see SPEC.md).
 
     ``jobs`` is the most worker processes to use; with ``auto_jobs`` a study too small to
@@ -396,10 +442,8 @@ def run_study(study: dict, out: Path, *, jobs: int | None = None, backend: str |
             "parameter_label": label,
             "parameter_unit": unit,
             "observables": obs,
-            "observable_labels": [model.observable_labels[model.observables.index(o)]
-                                  for o in obs],
-            "observable_units": [model.observable_units[model.observables.index(o)]
-                                 for o in obs],
+            "observable_labels": [model.observable_labels[model.observables.index(o)] for o in obs],
+            "observable_units": [model.observable_units[model.observables.index(o)] for o in obs],
             "state_names": model.state_names,
             "lines": lines,
         }
@@ -413,8 +457,17 @@ def run_study(study: dict, out: Path, *, jobs: int | None = None, backend: str |
         "jobs": int(jobs),
         "backend": backend,
     }
-    writer = StoreWriter(out, dump_study(study), study["study"], model.name, sweep_meta, sizes,
-                         command, extra, resume=resume)
+    writer = StoreWriter(
+        out,
+        dump_study(study),
+        study["study"],
+        model.name,
+        sweep_meta,
+        sizes,
+        command,
+        extra,
+        resume=resume,
+    )
     t0 = time.perf_counter()
     n_points = sum(len(v) for v in lines.values()) + len(study.get("points") or [])
     done = {d: writer.done_mask(d) for d in lines}
@@ -431,14 +484,23 @@ def run_study(study: dict, out: Path, *, jobs: int | None = None, backend: str |
         if not quiet and sys.stderr.isatty():
             from tqdm import tqdm
 
-            bar = tqdm(total=n_points, initial=int(sum(m.sum() for m in done.values())),
-                       unit="pt", desc=study["study"], file=sys.stderr)
-        for result in _results(study, first, jobs, backend, scheduler,
-                               run_cfg.get("batch_size")):
+            bar = tqdm(
+                total=n_points,
+                initial=int(sum(m.sum() for m in done.values())),
+                unit="pt",
+                desc=study["study"],
+                file=sys.stderr,
+            )
+        for result in _results(study, first, jobs, backend, scheduler, run_cfg.get("batch_size")):
             if isinstance(result, tuple):  # run_history
                 i, params, res = result
-                writer.write_history(i, params, res.pop("t", np.empty(0)),
-                                     res.pop("state", np.empty((0, model.dim))), res)
+                writer.write_history(
+                    i,
+                    params,
+                    res.pop("t", np.empty(0)),
+                    res.pop("state", np.empty((0, model.dim))),
+                    res,
+                )
                 n_failed += res["status"] != st.OK
                 count = 1
             else:
@@ -460,8 +522,9 @@ def run_study(study: dict, out: Path, *, jobs: int | None = None, backend: str |
     summary_lines = {}
     for direction in lines:
         d = writer.f["sweep"][direction]
-        summary_lines[direction] = {k: d[k][()] for k in
-                                    ("values", "motion", "period", "status", "lyapunov")}
+        summary_lines[direction] = {
+            k: d[k][()] for k in ("values", "motion", "period", "status", "lyapunov")
+        }
         n_failed += int(np.sum(summary_lines[direction]["status"] != 0))
     path = writer.finish(elapsed)
     return RunReport(path, elapsed, n_points, n_failed, lines=summary_lines)

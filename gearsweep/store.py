@@ -117,25 +117,56 @@ class StoreWriter:
             d = g.create_group(direction)
             n = len(values)
             specs = [
-                ("values", np.asarray(values, float), sweep["parameter_unit"],
-                 f"swept `{sweep['parameter']}` values, in sweep order"),
-                ("poincare", np.full((n, mp, n_obs), np.nan), obs_units,
-                 "stroboscopic samples of the observables at the forcing period, last "
-                 "analysed periods, oldest first, NaN-padded"),
-                ("lyapunov", np.full((n, k), np.nan), "1/τ",
-                 "leading Lyapunov exponents per unit dimensionless time"),
-                ("rms", np.full((n, n_obs), np.nan), obs_units,
-                 "RMS of each observable over the analysed periods"),
-                ("motion", np.zeros(n, np.int8), "-",
-                 "motion class code (attribute motion_codes)"),
-                ("period", np.zeros(n, np.int32), "forcing periods",
-                 "detected period, 0 where none"),
-                ("status", np.zeros(n, np.int32), "-",
-                 "0 ok, else a failure code (attribute status_codes)"),
-                ("final_state", np.full((n, dim), np.nan), "state units",
-                 "state at the end of the run (seeds continuation and resumes)"),
-                ("n_events", np.zeros(n, np.int64), "-",
-                 "switching crossings located by the integrator"),
+                (
+                    "values",
+                    np.asarray(values, float),
+                    sweep["parameter_unit"],
+                    f"swept `{sweep['parameter']}` values, in sweep order",
+                ),
+                (
+                    "poincare",
+                    np.full((n, mp, n_obs), np.nan),
+                    obs_units,
+                    "stroboscopic samples of the observables at the forcing period, last "
+                    "analysed periods, oldest first, NaN-padded",
+                ),
+                (
+                    "lyapunov",
+                    np.full((n, k), np.nan),
+                    "1/τ",
+                    "leading Lyapunov exponents per unit dimensionless time",
+                ),
+                (
+                    "rms",
+                    np.full((n, n_obs), np.nan),
+                    obs_units,
+                    "RMS of each observable over the analysed periods",
+                ),
+                ("motion", np.zeros(n, np.int8), "-", "motion class code (attribute motion_codes)"),
+                (
+                    "period",
+                    np.zeros(n, np.int32),
+                    "forcing periods",
+                    "detected period, 0 where none",
+                ),
+                (
+                    "status",
+                    np.zeros(n, np.int32),
+                    "-",
+                    "0 ok, else a failure code (attribute status_codes)",
+                ),
+                (
+                    "final_state",
+                    np.full((n, dim), np.nan),
+                    "state units",
+                    "state at the end of the run (seeds continuation and resumes)",
+                ),
+                (
+                    "n_events",
+                    np.zeros(n, np.int64),
+                    "-",
+                    "switching crossings located by the integrator",
+                ),
                 ("compute_s", np.zeros(n, float), "s", "wall time of the point in its worker"),
                 ("done", np.zeros(n, bool), "-", "point computed and written"),
             ]
@@ -145,8 +176,9 @@ class StoreWriter:
                 ds.attrs["description"] = description
             d["motion"].attrs["motion_codes"] = MOTION_CODES_JSON
             d["status"].attrs["status_codes"] = STATUS_CODES_JSON
-            d.create_dataset("status_message", data=np.array([""] * n, dtype=object),
-                             dtype=h5py.string_dtype())
+            d.create_dataset(
+                "status_message", data=np.array([""] * n, dtype=object), dtype=h5py.string_dtype()
+            )
             d["status_message"].attrs["units"] = "-"
             d["status_message"].attrs["description"] = "failure message per point ('' if ok)"
         self.f.flush()
@@ -176,8 +208,9 @@ class StoreWriter:
         d["status_message"][index] = result.get("message", "")
         d["done"][index] = True
 
-    def write_history(self, i: int, params: dict, t: np.ndarray, state: np.ndarray,
-                      result: dict) -> None:
+    def write_history(
+        self, i: int, params: dict, t: np.ndarray, state: np.ndarray, result: dict
+    ) -> None:
         """A kept time history of ``points[i]`` (SPEC ``/points/<i>/t``, ``/state``)."""
         g = self.f.require_group("points")
         if str(i) in g:
@@ -268,8 +301,8 @@ def summary(path: str | Path) -> dict[str, Any]:
                     "done": int(done.sum()),
                     "failed": int(np.sum(done & (status != 0))),
                     "motion_counts": {
-                        codes[str(c)]: int(np.sum(done & (motion == c))) for c in
-                        sorted(set(motion[done].tolist()))
+                        codes[str(c)]: int(np.sum(done & (motion == c)))
+                        for c in sorted(set(motion[done].tolist()))
                     },
                     "compute_s": float(d["compute_s"][()].sum()),
                 }

@@ -71,8 +71,10 @@ def observables(y, p, out):
 
 
 def pack(params):
-    return np.array([params["zeta"], params["k2"], params["backlash"], params["force"],
-                     params["omega"]], dtype=np.float64)
+    return np.array(
+        [params["zeta"], params["k2"], params["backlash"], params["force"], params["omega"]],
+        dtype=np.float64,
+    )
 
 
 MODEL = Model(
@@ -84,8 +86,9 @@ MODEL = Model(
         Parameter("k2", "stiffness of the second oscillator", "-", 2.0, "tests", minimum=0.0),
         Parameter("backlash", "half clearance of the coupling", "-", 0.3, "tests", minimum=0.0),
         Parameter("force", "forcing amplitude", "-", 1.5, "tests"),
-        Parameter("omega", "forcing frequency", "-", 1.2, "tests", minimum=0.0,
-                  exclusive_minimum=True),
+        Parameter(
+            "omega", "forcing frequency", "-", 1.2, "tests", minimum=0.0, exclusive_minimum=True
+        ),
     ],
     dim=DIM,
     n_excitation=N_EXCITATION,

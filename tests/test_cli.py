@@ -76,9 +76,11 @@ def test_run_refuses_existing_store_without_overwrite(study_file, tmp_path):
 
 def test_run_exit_1_when_points_fail(tmp_path):
     p = tmp_path / "fail.yaml"
-    p.write_text(STUDY.replace("parameter: backlash", "parameter: force_mean").replace(
-        "values: {start: 0.0, stop: 2.0, num: 5}", "values: [0.5, 1.0e12]").replace(
-        "direction: both", "direction: independent"))
+    p.write_text(
+        STUDY.replace("parameter: backlash", "parameter: force_mean")
+        .replace("values: {start: 0.0, stop: 2.0, num: 5}", "values: [0.5, 1.0e12]")
+        .replace("direction: both", "direction: independent")
+    )
     out = tmp_path / "fail.h5"
     r = invoke("run", p, "--out", out, "-j", "1", "-q")
     assert r.exit_code == 1
@@ -90,15 +92,19 @@ def test_run_exit_1_when_points_fail(tmp_path):
 @pytest.mark.parametrize(
     "text, expected",
     [
-        ("study: x\nmodel: {name: sbg_mesh}\nsolver: {step_per_period: 64}\n",
-         "Did you mean `steps_per_period`?"),
+        (
+            "study: x\nmodel: {name: sbg_mesh}\nsolver: {step_per_period: 64}\n",
+            "Did you mean `steps_per_period`?",
+        ),
         ("study: x\nmodel: {name: spur}\n", "sbg_mesh"),
         ("study: x\nmodel: {name: sbg_mesh, params: {backlash: -1}}\n", "must be >= 0"),
         ("study: x\nmodel: {name: sbg_mesh}\nsolver: {periods: 0}\n", "solver.periods"),
         ("study: x\nmodel: {name: sbg_mesh\n", "line"),
         ("study: x\nmodel: {name: sbg_mesh}\nsweep: {parameter: gap, values: [1]}\n", "gap"),
-        ("study: x\nmodel: {name: sbg_mesh}\nstochastic: {mean: [0.9], variance: [0.0]}\n",
-         "stochastic"),
+        (
+            "study: x\nmodel: {name: sbg_mesh}\nstochastic: {mean: [0.9], variance: [0.0]}\n",
+            "stochastic",
+        ),
     ],
 )
 def test_bad_study_exit_2_nothing_written(tmp_path, text, expected):

@@ -33,10 +33,15 @@ def _scipy_final_state(y0, t_end, b):
     t, y = 0.0, np.array(y0, float)
     branch = branch_of(y[0] - y[2])
     while t < t_end:
+
         def rhs(tt, yy, br=branch):
             f = f_branch(yy[0] - yy[2], br)
-            return [yy[1], -2 * z * yy[1] - yy[0] - f + F * np.cos(w * tt),
-                    yy[3], -2 * z * yy[3] - k2 * yy[2] + f]
+            return [
+                yy[1],
+                -2 * z * yy[1] - yy[0] - f + F * np.cos(w * tt),
+                yy[3],
+                -2 * z * yy[3] - k2 * yy[2] + f,
+            ]
 
         up = lambda tt, yy: yy[0] - yy[2] - b  # noqa: E731
         lo = lambda tt, yy: yy[0] - yy[2] + b  # noqa: E731
@@ -45,8 +50,9 @@ def _scipy_final_state(y0, t_end, b):
         # not stop again at once)
         up.direction = -1 if branch == 1 else 1
         lo.direction = 1 if branch == -1 else -1
-        sol = solve_ivp(rhs, (t, t_end), y, method="DOP853", rtol=1e-13, atol=1e-13,
-                        events=[up, lo])
+        sol = solve_ivp(
+            rhs, (t, t_end), y, method="DOP853", rtol=1e-13, atol=1e-13, events=[up, lo]
+        )
         t, y = float(sol.t[-1]), sol.y[:, -1]
         if sol.status == 1:
             if len(sol.t_events[0]):
@@ -62,8 +68,17 @@ def test_four_state_model_matches_scipy(model):
     ref = _scipy_final_state(y0, 6 * T, PARAMS["backlash"])
     errs = []
     for n in (128, 256, 512):
-        r = integrate(model, model.pack(PARAMS), T, True, y0, steps_per_period=n,
-                      transient_periods=0, periods=6, exponents=0)
+        r = integrate(
+            model,
+            model.pack(PARAMS),
+            T,
+            True,
+            y0,
+            steps_per_period=n,
+            transient_periods=0,
+            periods=6,
+            exponents=0,
+        )
         assert r.status == 0 and r.n_events >= 6
         errs.append(np.max(np.abs(r.final_state - ref)))
     assert errs[-1] < 5e-8, errs
@@ -73,7 +88,16 @@ def test_four_state_model_matches_scipy(model):
 
 def test_four_state_exponent_sum_is_trace(model):
     T = 2 * np.pi / PARAMS["omega"]
-    r = integrate(model, model.pack(PARAMS), T, True, np.zeros(4), steps_per_period=512,
-                  transient_periods=50, periods=200, exponents=4)
+    r = integrate(
+        model,
+        model.pack(PARAMS),
+        T,
+        True,
+        np.zeros(4),
+        steps_per_period=512,
+        transient_periods=50,
+        periods=200,
+        exponents=4,
+    )
     assert r.status == 0 and r.n_events > 100
     np.testing.assert_allclose(r.lyapunov.sum(), -4 * PARAMS["zeta"], atol=1e-8)

@@ -40,8 +40,12 @@ def _params(omega: float = 1.0, backlash: float = 0.5, **overrides) -> dict:
 
 
 def _point(prm: dict):
-    return (MODEL.pack(prm), MODEL.period(prm), MODEL.periodic_excitation(prm),
-            MODEL.default_initial_state(prm))
+    return (
+        MODEL.pack(prm),
+        MODEL.period(prm),
+        MODEL.periodic_excitation(prm),
+        MODEL.default_initial_state(prm),
+    )
 
 
 class HybridReference:
@@ -62,12 +66,16 @@ class HybridReference:
         self.w = float(prm["omega"])
         wf = prm.get("omega_force")
         self.wf = self.w if wf is None else float(wf)
-        self.kh = [(r, float(a), float(ph))
-                   for r, (a, ph) in enumerate(prm["stiffness_harmonics"], start=1)]
-        self.fh = [(r, float(a), float(ph))
-                   for r, (a, ph) in enumerate(prm["force_harmonics"], start=1)]
-        self.eh = [(r, float(a), float(ph))
-                   for r, (a, ph) in enumerate(prm["error_harmonics"], start=1)]
+        self.kh = [
+            (r, float(a), float(ph))
+            for r, (a, ph) in enumerate(prm["stiffness_harmonics"], start=1)
+        ]
+        self.fh = [
+            (r, float(a), float(ph)) for r, (a, ph) in enumerate(prm["force_harmonics"], start=1)
+        ]
+        self.eh = [
+            (r, float(a), float(ph)) for r, (a, ph) in enumerate(prm["error_harmonics"], start=1)
+        ]
         self.rtol = rtol
         self.atol = atol
 
@@ -128,8 +136,15 @@ class HybridReference:
         n = 0
         while True:
             events, entered = self._events(region)
-            sol = solve_ivp(self._field(region), (t, t1), y, method="DOP853", rtol=self.rtol,
-                            atol=self.atol, events=events)
+            sol = solve_ivp(
+                self._field(region),
+                (t, t1),
+                y,
+                method="DOP853",
+                rtol=self.rtol,
+                atol=self.atol,
+                events=events,
+            )
             assert sol.status >= 0, sol.message
             if sol.status == 0:
                 return sol.y[:, -1], region, n
@@ -172,8 +187,20 @@ def _final_errors(prm, periods, locate):
     y_ref, _, n_ref = ref.flow(0.0, periods * T, y0, ref.region_of(y0[0]))
     errs, events = [], []
     for n in STEPS:
-        res = integrate(MODEL, p, T, periodic, y0, steps_per_period=n, transient_periods=0,
-                        periods=periods, exponents=0, locate=locate, rms=False, max_poincare=1)
+        res = integrate(
+            MODEL,
+            p,
+            T,
+            periodic,
+            y0,
+            steps_per_period=n,
+            transient_periods=0,
+            periods=periods,
+            exponents=0,
+            locate=locate,
+            rms=False,
+            max_poincare=1,
+        )
         assert res.status == 0, res.message
         errs.append(float(np.max(np.abs(res.final_state - y_ref))))
         events.append(res.n_events)
@@ -222,8 +249,19 @@ def test_zero_backlash_coincident_surfaces():
     y_ref = sol.y[:, -1]
     errs = []
     for n in STEPS:
-        res = integrate(MODEL, p, T, periodic, y0, steps_per_period=n, transient_periods=0,
-                        periods=periods, exponents=0, rms=False, max_poincare=1)
+        res = integrate(
+            MODEL,
+            p,
+            T,
+            periodic,
+            y0,
+            steps_per_period=n,
+            transient_periods=0,
+            periods=periods,
+            exponents=0,
+            rms=False,
+            max_poincare=1,
+        )
         assert res.status == 0, res.message
         assert res.n_events >= 4
         errs.append(float(np.max(np.abs(res.final_state - y_ref))))
@@ -268,8 +306,18 @@ def test_exponent_sum_is_mean_trace(omega, b):
 
 def _on_attractor(prm, transient=20):
     p, T, periodic, y0 = _point(prm)
-    res = integrate(MODEL, p, T, periodic, y0, transient_periods=transient, periods=1,
-                    exponents=0, rms=False, max_poincare=1)
+    res = integrate(
+        MODEL,
+        p,
+        T,
+        periodic,
+        y0,
+        transient_periods=transient,
+        periods=1,
+        exponents=0,
+        rms=False,
+        max_poincare=1,
+    )
     assert res.status == 0
     return p, T, periodic, res.final_state
 
@@ -279,8 +327,18 @@ def test_liouville_monodromy_determinant(omega, b):
     """det M = exp(∫ tr J dτ) = exp(−2 ζh d3 T) over one period with crossings."""
     prm = _params(omega, b)
     p, T, periodic, y1 = _on_attractor(prm)
-    crossing = integrate(MODEL, p, T, periodic, y1, transient_periods=0, periods=1,
-                         exponents=0, rms=False, max_poincare=1)
+    crossing = integrate(
+        MODEL,
+        p,
+        T,
+        periodic,
+        y1,
+        transient_periods=0,
+        periods=1,
+        exponents=0,
+        rms=False,
+        max_poincare=1,
+    )
     assert crossing.n_events >= 2
     expected = math.exp(-2 * ZETA * D3 * T)
     # RK4's determinant error is O(h⁴): ~2e-9 at 256 steps, ~1e-11 at 1024
@@ -323,8 +381,9 @@ def test_monodromy_vs_finite_differences_and_scipy():
 
 def _lle_pair(prm, transient, periods):
     p, T, periodic, y0 = _point(prm)
-    res = integrate(MODEL, p, T, periodic, y0, transient_periods=transient, periods=periods,
-                    exponents=1)
+    res = integrate(
+        MODEL, p, T, periodic, y0, transient_periods=transient, periods=periods, exponents=1
+    )
     assert res.status == 0, res.message
     ref = HybridReference(prm, rtol=1e-10, atol=1e-12)
     lle_ref, crossings = ref.lyapunov(y0, T, transient, periods)
@@ -379,13 +438,15 @@ def test_negative_damping_runs_away_with_status():
 def test_nonfinite_state_reports_status():
     prm = _params(1.0, 0.5, force_harmonics=[[1e308, 0.0]])
     p, T, periodic, y0 = _point(prm)
-    res = integrate(MODEL, p, T, periodic, y0, steps_per_period=1, transient_periods=10,
-                    periods=20, exponents=1)
+    res = integrate(
+        MODEL, p, T, periodic, y0, steps_per_period=1, transient_periods=10, periods=20, exponents=1
+    )
     _failed(res, st.NONFINITE, 30)
     prm = _params(1.0, 0.5, force_mean=float("nan"))
     p, T, periodic, y0 = _point(prm)
-    res = integrate(MODEL, p, T, periodic, np.array([1.0, 0.0]), transient_periods=1,
-                    periods=2, exponents=1)
+    res = integrate(
+        MODEL, p, T, periodic, np.array([1.0, 0.0]), transient_periods=1, periods=2, exponents=1
+    )
     _failed(res, st.NONFINITE, 3)
 
 

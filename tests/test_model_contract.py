@@ -156,8 +156,9 @@ def test_jacobian_vs_finite_differences(model):
     rng = np.random.default_rng(2024)
     y_ref = model.default_initial_state(prm)
     if model.n_switch <= 4:
-        branches = [np.array(s, float) for s in itertools.product((1.0, -1.0),
-                                                                    repeat=model.n_switch)]
+        branches = [
+            np.array(s, float) for s in itertools.product((1.0, -1.0), repeat=model.n_switch)
+        ]
     else:
         branches = [rng.choice([-1.0, 1.0], size=model.n_switch) for _ in range(16)]
     T = model.period(prm)
@@ -180,8 +181,9 @@ def test_jacobian_vs_finite_differences(model):
                 d[j] = 1e-6 * max(1.0, abs(y[j]))
                 fd[:, j] = (f(y + d, e, s) - f(y - d, e, s)) / (2 * d[j])
             scale = max(1.0, np.abs(jac).max())
-            np.testing.assert_allclose(jac, fd, rtol=1e-6, atol=1e-7 * scale,
-                                       err_msg=f"branch {s}, state {y}")
+            np.testing.assert_allclose(
+                jac, fd, rtol=1e-6, atol=1e-7 * scale, err_msg=f"branch {s}, state {y}"
+            )
 
 
 def test_kernel_compiles_and_integrates(model):
@@ -192,9 +194,18 @@ def test_kernel_compiles_and_integrates(model):
     assert hasattr(kern, "integrate_point")
     prm, p = _setup(model)
     T = model.period(prm)
-    res = integrate(model, p, T, model.periodic_excitation(prm), model.default_initial_state(prm),
-                    steps_per_period=64, transient_periods=5, periods=10, exponents=model.dim,
-                    max_poincare=8)
+    res = integrate(
+        model,
+        p,
+        T,
+        model.periodic_excitation(prm),
+        model.default_initial_state(prm),
+        steps_per_period=64,
+        transient_periods=5,
+        periods=10,
+        exponents=model.dim,
+        max_poincare=8,
+    )
     assert res.status == 0, res.message
     assert res.periods_done == 15
     assert res.final_state.shape == (model.dim,) and np.all(np.isfinite(res.final_state))

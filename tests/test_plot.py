@@ -11,12 +11,18 @@ import pytest
 
 from gearsweep.plot import KINDS, render
 from gearsweep.plot import bifurcation as bif_mod
+from gearsweep.plot import phase as phase_mod
 from gearsweep.plot import rms as rms_mod
 from gearsweep.plot._common import chaos_layers, chaotic_spans, read_sweep
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-MOTION_CODES = {"0": "failed", "1": "periodic", "2": "quasi_periodic", "3": "chaotic",
-                "4": "unclassified"}
+MOTION_CODES = {
+    "0": "failed",
+    "1": "periodic",
+    "2": "quasi_periodic",
+    "3": "chaotic",
+    "4": "unclassified",
+}
 STATUS_CODES = {"0": "ok", "2": "integration diverged"}
 
 N = 41
@@ -127,8 +133,11 @@ def _png_size(path):
 def test_render_png_both_directions(both_store):
     paths = render(both_store)
     out = both_store.parent / "sbg_backlash"
-    assert paths == [out / "bifurcation.png", out / "bifurcation_mesh_velocity.png",
-                     out / "rms.png"]
+    assert paths == [
+        out / "bifurcation.png",
+        out / "bifurcation_mesh_velocity.png",
+        out / "rms.png",
+    ]
     for p in paths:
         assert p.is_file() and p.stat().st_size > 10_000
         assert _png_size(p) == (1400, 1200)  # 7 x 6 in at 200 dpi
@@ -145,8 +154,10 @@ def test_render_independent_without_lyapunov(independent_store, tmp_path):
 @pytest.mark.parametrize("fmt, magic", [("pdf", b"%PDF"), ("svg", b"<svg"), ("PNG", PNG_MAGIC)])
 def test_render_formats(both_store, tmp_path, fmt, magic):
     paths = render(both_store, out_dir=tmp_path / fmt, fmt=fmt, kinds=["bifurcation"])
-    assert [p.name for p in paths] == [f"bifurcation.{fmt.lower()}",
-                                       f"bifurcation_mesh_velocity.{fmt.lower()}"]
+    assert [p.name for p in paths] == [
+        f"bifurcation.{fmt.lower()}",
+        f"bifurcation_mesh_velocity.{fmt.lower()}",
+    ]
     for p in paths:
         data = p.read_bytes()
         assert magic in data[:400]
@@ -280,3 +291,139 @@ def test_chaotic_spans_nan_and_mismatch():
     assert chaotic_spans(v, np.array([0, 1, 1, 0], bool)) == [(0.5, 1.5)]
     with pytest.raises(ValueError):
         chaotic_spans(np.arange(3.0), np.ones(2, bool))
+
+
+# --------------------------------------------------------------------------- phase (/points)
+
+PHASE_DT = 2 * np.pi / 23.3  # sample spacing that does not divide the forcing period
+
+
+def _points(f, backlashes, omega=1.0, periods=120, statuses=None, model_params=None):
+    """/points/<i>: ellipse histories x = a cos(ω t), x' = -a ω sin(ω t), a = 1 + i."""
+    g = f.create_group("points")
+    T = 2 * np.pi / omega
+    t = 3 * T + PHASE_DT * np.arange(1, int(periods * T / PHASE_DT))
+    for i, b in enumerate(backlashes):
+        a = 1.0 + i
+        state = np.column_stack([a * np.cos(omega * t), -a * omega * np.sin(omega * t)])
+        p = g.create_group(str(i))
+        params = dict(model_params or {"zeta": 0.05, "omega": omega, "backlash": b})
+        params["backlash"] = b
+        p.attrs["params"] = json.dumps(params)
+        p.attrs["status"] = int((statuses or [0] * len(backlashes))[i])
+        p.attrs["lyapunov"] = np.array([-0.03 - 0.01 * i])
+        p.attrs["motion"] = 1 if not statuses or not statuses[i] else 0
+        p.attrs["period"] = 1 if not statuses or not statuses[i] else 0
+        p.create_dataset("t", data=t)
+        p.create_dataset("state", data=state)
+
+
+@pytest.fixture
+def points_store(tmp_path):
+    path = tmp_path / "pts.h5"
+    with h5py.File(path, "w") as f:
+        _root(f, "pts_study")
+        _points(f, [0.9, 1.9])
+    return path
+
+
+def test_phase_files_written(points_store, tmp_path):
+    out = tmp_path / "figs"
+    paths = render(points_store, out_dir=out, kinds="phase")
+    assert paths == [out / "phase_0.png", out / "phase_1.png"]
+    for p in paths:
+        assert p.is_file() and p.stat().st_size > 10_000
+        assert _png_size(p) == (2000, 920)  # 10 x 4.6 in at 200 dpi
+    # all kinds: the store has no sweep, so only the phase figures
+    assert [p.name for p in render(points_store, out_dir=tmp_path / "all")] == [
+        "phase_0.png",
+        "phase_1.png",
+    ]
+    pdf = render(points_store, out_dir=tmp_path / "pdf", fmt="pdf", kinds=["phase"])
+    assert [p.name for p in pdf] == ["phase_0.pdf", "phase_1.pdf"]
+    assert b"%PDF" in pdf[0].read_bytes()[:400]
+
+
+def test_no_points_no_phase_files(both_store, tmp_path):
+    assert render(both_store, out_dir=tmp_path / "x", kinds="phase") == []
+    assert not (tmp_path / "x").exists()
+    names = [p.name for p in render(both_store, out_dir=tmp_path / "y")]
+    assert not any(n.startswith("phase") for n in names)
+
+
+def test_sweep_and_points_store(both_store, tmp_path):
+    with h5py.File(both_store, "a") as f:
+        _points(f, [0.9, 1.9])
+    names = [p.name for p in render(both_store, out_dir=tmp_path / "z")]
+    assert names == [
+        "bifurcation.png",
+        "bifurcation_mesh_velocity.png",
+        "rms.png",
+        "phase_0.png",
+        "phase_1.png",
+    ]
+
+
+def test_stroboscopic_interpolated_between_samples():
+    T = 2 * np.pi
+    t = 3 * T + PHASE_DT * np.arange(1, 600)
+    state = np.column_stack([np.cos(t), -np.sin(t)])
+    tk, yk = phase_mod.stroboscopic(t, state, T)
+    k = np.arange(4, int(t[-1] // T) + 1)
+    assert np.allclose(tk, k * T)
+    # nearest samples are up to half a spacing off; the cubic is within ~dt^4
+    assert np.max(np.abs(yk - [1.0, 0.0])) < 2e-3
+    # an exact hit keeps the sample; none outside the samples' span
+    t2 = np.linspace(0.0, 2 * T, 9)
+    tk2, yk2 = phase_mod.stroboscopic(t2, np.column_stack([t2, t2**2]), T)
+    assert np.allclose(tk2, [0.0, T, 2 * T]) and np.allclose(yk2[:, 1], tk2**2)
+    assert phase_mod.stroboscopic(t2, t2[:, None], 100.0)[0].size == 1
+    assert phase_mod.stroboscopic(np.empty(0), np.empty((0, 2)), T)[0].size == 0
+
+
+def test_phase_figure_content(points_store):
+    with h5py.File(points_store, "r") as f:
+        points = phase_mod.read_points(f)
+        assert [p.index for p in points] == [0, 1]
+        model = phase_mod._model("sbg_mesh")
+        period = phase_mod.forcing_period(model, points[0].params)
+        assert period == pytest.approx(2 * np.pi)
+        keys = phase_mod.title_params(points, points[0], None, model)
+        assert keys == ["backlash"]
+        labels = phase_mod.state_labels(f, model, 2)
+        assert labels == ["λ", "λ'"]
+        fig = phase_mod.figure(
+            points[0], labels, period, "pts_study", [phase_mod._param_text("backlash", 0.9, model)]
+        )
+    ax_ph, ax_ts = fig.axes
+    assert (ax_ph.get_xlabel(), ax_ph.get_ylabel()) == ("λ", "λ'")
+    assert ax_ts.get_ylabel() == "λ" and "τ" in ax_ts.get_xlabel()
+    title = fig.get_suptitle()
+    assert "pts_study" in title and "point 0: backlash b = 0.9" in title
+    assert "period-1" in title and "LLE" in title and "-0.03" in title
+    # the stroboscopic points sit at (a, 0) on the ellipse
+    strobe = ax_ph.lines[1].get_xydata()
+    assert strobe.shape[0] > 100 and np.allclose(strobe, [1.0, 0.0], atol=2e-3)
+    # time series: the last ~10 periods only
+    t_shown = ax_ts.lines[0].get_xdata()
+    assert t_shown[-1] - t_shown[0] == pytest.approx(10 * 2 * np.pi, abs=PHASE_DT)
+
+
+def test_phase_unregistered_model_and_failed_point(tmp_path):
+    path = tmp_path / "other.h5"
+    with h5py.File(path, "w") as f:
+        _root(f, "other", model="no_such_model")
+        _points(
+            f, [0.5, 0.7], omega=2.0, statuses=[0, 2], model_params={"omega": 2.0, "backlash": 0.0}
+        )
+    with h5py.File(path, "r") as f:
+        points = phase_mod.read_points(f)
+        assert phase_mod._model("no_such_model") is None
+        assert phase_mod.state_labels(f, None, 2) == ["y0", "y1"]
+        assert phase_mod.forcing_period(None, points[0].params) == pytest.approx(np.pi)
+    paths = render(path, out_dir=tmp_path / "o", kinds="phase")
+    assert [p.name for p in paths] == ["phase_0.png", "phase_1.png"]
+    with h5py.File(path, "r") as f:
+        points = phase_mod.read_points(f)
+        fig = phase_mod.figure(points[1], ["y0", "y1"], np.pi, "other", ["backlash = 0.7"])
+    assert "failed" in fig.get_suptitle()

@@ -16,9 +16,10 @@ SMALL = {
     "study": "small",
     "model": {"name": "sbg_mesh", "params": {"d3": 1.0}},
     "solver": {"steps_per_period": 64, "transient_periods": 30, "periods": 60},
-    "analysis": {"poincare": {"observables": ["mesh_displacement", "mesh_velocity"],
-                              "max_points": 40},
-                 "lyapunov": {"exponents": 2}},
+    "analysis": {
+        "poincare": {"observables": ["mesh_displacement", "mesh_velocity"], "max_points": 40},
+        "lyapunov": {"exponents": 2},
+    },
     "sweep": {"parameter": "backlash", "values": {"start": 0.0, "stop": 2.0, "num": 9}},
 }
 
@@ -37,8 +38,11 @@ def small(**changes) -> dict:
 def _read(path):
     with h5py.File(path, "r") as f:
         return {
-            d: {k: f["sweep"][d][k][()] for k in f["sweep"][d] if k not in
-                ("compute_s", "status_message")}
+            d: {
+                k: f["sweep"][d][k][()]
+                for k in f["sweep"][d]
+                if k not in ("compute_s", "status_message")
+            }
             for d in f["sweep"]
         }
 
@@ -77,8 +81,16 @@ def test_store_layout_and_round_trip(tmp_path):
         assert fw["lyapunov"].shape == (9, 2)
         assert fw["rms"].shape == (9, 2)
         assert fw["final_state"].shape == (9, 2)
-        for name in ("values", "poincare", "lyapunov", "rms", "motion", "period", "status",
-                     "final_state"):
+        for name in (
+            "values",
+            "poincare",
+            "lyapunov",
+            "rms",
+            "motion",
+            "period",
+            "status",
+            "final_state",
+        ):
             assert "units" in fw[name].attrs and "description" in fw[name].attrs
         assert json.loads(fw["motion"].attrs["motion_codes"])["3"] == "chaotic"
         assert np.all(fw["done"][()])
@@ -131,29 +143,65 @@ def test_resume_completes_interrupted_store(tmp_path):
         done = src["sweep/independent"]
         from gearsweep.config import dump_study
         from gearsweep.models import get_model
+
         model = get_model("sbg_mesh")
-        w = StoreWriter(out, dump_study(study), "small", "sbg_mesh", {
-            "parameter": "backlash", "parameter_label": "b", "parameter_unit": "-",
-            "observables": model.observables, "observable_labels": model.observable_labels,
-            "observable_units": model.observable_units, "state_names": model.state_names,
-            "lines": sweep_lines(study)}, {"max_points": 40, "exponents": 2, "dim": 2}, "")
+        w = StoreWriter(
+            out,
+            dump_study(study),
+            "small",
+            "sbg_mesh",
+            {
+                "parameter": "backlash",
+                "parameter_label": "b",
+                "parameter_unit": "-",
+                "observables": model.observables,
+                "observable_labels": model.observable_labels,
+                "observable_units": model.observable_units,
+                "state_names": model.state_names,
+                "lines": sweep_lines(study),
+            },
+            {"max_points": 40, "exponents": 2, "dim": 2},
+            "",
+        )
         for i in range(4):
-            w.write_point("independent", i, {
-                k: done[k][i] for k in ("lyapunov", "rms", "motion", "period", "status",
-                                        "final_state", "n_events", "compute_s")
-            } | {"poincare": done["poincare"][i][:40]})
+            w.write_point(
+                "independent",
+                i,
+                {
+                    k: done[k][i]
+                    for k in (
+                        "lyapunov",
+                        "rms",
+                        "motion",
+                        "period",
+                        "status",
+                        "final_state",
+                        "n_events",
+                        "compute_s",
+                    )
+                }
+                | {"poincare": done["poincare"][i][:40]},
+            )
         w.close(1.0)
     assert partial_path(out).exists() and not out.exists()
-    resumed = run_study(study, out, jobs=2, quiet=True, resume=True, overwrite=True,
-                        auto_jobs=False)
+    resumed = run_study(
+        study, out, jobs=2, quiet=True, resume=True, overwrite=True, auto_jobs=False
+    )
     assert resumed.store == out and not partial_path(out).exists()
     _same(_read(full.store), _read(out))
 
 
 def test_resume_refuses_other_study(tmp_path):
     out = tmp_path / "x.h5"
-    w = StoreWriter(out, "study: other\n", "other", "sbg_mesh", None,
-                    {"max_points": 1, "exponents": 1, "dim": 2}, "")
+    w = StoreWriter(
+        out,
+        "study: other\n",
+        "other",
+        "sbg_mesh",
+        None,
+        {"max_points": 1, "exponents": 1, "dim": 2},
+        "",
+    )
     w.close(0.0)
     with pytest.raises(StoreError, match="different study file"):
         run_study(small(), out, jobs=1, quiet=True, resume=True, overwrite=True)

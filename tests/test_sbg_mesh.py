@@ -279,24 +279,37 @@ def test_d3_from_right_angle_is_rejected():
 def test_pack_layout_round_trip():
     p = MODEL.pack(RICH)
     assert p.dtype == np.float64 and p.ndim == 1
-    nk, nf, ne = len(RICH["stiffness_harmonics"]), len(RICH["force_harmonics"]), len(
-        RICH["error_harmonics"]
+    nk, nf, ne = (
+        len(RICH["stiffness_harmonics"]),
+        len(RICH["force_harmonics"]),
+        len(RICH["error_harmonics"]),
     )
     assert p.shape == (9 + 2 * (nk + nf + ne),)
-    header = [RICH["zeta"], RICH["d3"], RICH["backlash"], RICH["force_mean"], RICH["omega"],
-              RICH["omega_force"], nk, nf, ne]
+    header = [
+        RICH["zeta"],
+        RICH["d3"],
+        RICH["backlash"],
+        RICH["force_mean"],
+        RICH["omega"],
+        RICH["omega_force"],
+        nk,
+        nf,
+        ne,
+    ]
     np.testing.assert_array_equal(p[:9], header)
     pairs = p[9:].reshape(-1, 2)
     np.testing.assert_array_equal(pairs[:nk], RICH["stiffness_harmonics"])
-    np.testing.assert_array_equal(pairs[nk:nk + nf], RICH["force_harmonics"])
+    np.testing.assert_array_equal(pairs[nk : nk + nf], RICH["force_harmonics"])
     w = RICH["omega"]
-    for r, (row, (e_r, phi)) in enumerate(zip(pairs[nk + nf:], RICH["error_harmonics"],
-                                              strict=True), start=1):
+    for r, (row, (e_r, phi)) in enumerate(
+        zip(pairs[nk + nf :], RICH["error_harmonics"], strict=True), start=1
+    ):
         assert row[0] == pytest.approx(e_r * (r * w) ** 2, rel=1e-15)
         assert row[1] == phi
     # no harmonics at all, and ωF null -> ωh
-    bare = dict(RICH, stiffness_harmonics=[], force_harmonics=[], error_harmonics=[],
-                omega_force=None)
+    bare = dict(
+        RICH, stiffness_harmonics=[], force_harmonics=[], error_harmonics=[], omega_force=None
+    )
     q = MODEL.pack(bare)
     assert q.shape == (9,)
     assert q[5] == RICH["omega"]
@@ -324,8 +337,9 @@ def test_period_and_periodicity():
         assert MODEL.periodic_excitation(prm)
         p, T = MODEL.pack(prm), MODEL.period(prm)
         for tau in (0.1, 2.9):
-            np.testing.assert_allclose(_excitation(tau + T, p), _excitation(tau, p),
-                                       rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(
+                _excitation(tau + T, p), _excitation(tau, p), rtol=1e-12, atol=1e-12
+            )
 
 
 def test_default_initial_state_is_static_equilibrium():

@@ -97,8 +97,15 @@ def intervals(values: np.ndarray, motion: np.ndarray, period: np.ndarray) -> lis
             runs[-1]["stop"] = float(v[i])
             runs[-1]["points"] += 1
         else:
-            runs.append({"start": float(v[i]), "stop": float(v[i]), "motion": key[0],
-                         "period": key[1], "points": 1})
+            runs.append(
+                {
+                    "start": float(v[i]),
+                    "stop": float(v[i]),
+                    "motion": key[0],
+                    "period": key[1],
+                    "points": 1,
+                }
+            )
     return runs
 
 

@@ -13,12 +13,13 @@ from pathlib import Path
 import h5py
 
 from gearsweep import SCHEMA_VERSION
-from gearsweep.plot import bifurcation, rms
+from gearsweep.plot import bifurcation, phase, rms
 from gearsweep.plot._common import FORMATS, chaotic_spans, check_format, check_schema, study_name
 
 KINDS: dict[str, Callable[[h5py.File, Path, str], list[Path]]] = {
     "bifurcation": bifurcation.render,
     "rms": rms.render,
+    "phase": phase.render,
 }
 
 __all__ = ["FORMATS", "KINDS", "chaotic_spans", "render", "resolve_kinds"]
@@ -34,9 +35,7 @@ def resolve_kinds(kinds: str | Iterable[str] | None) -> list[str]:
     for kind in kinds:
         name = str(kind).strip()
         if name not in KINDS:
-            raise ValueError(
-                f"unknown figure kind {kind!r}; known kinds: {', '.join(KINDS)}"
-            )
+            raise ValueError(f"unknown figure kind {kind!r}; known kinds: {', '.join(KINDS)}")
         if name not in names:
             names.append(name)
     return names

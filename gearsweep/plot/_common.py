@@ -501,8 +501,9 @@ def dot_size(sweep: Sweep) -> float:
     n = max((d.n for d in sweep.directions), default=1)
     col_pt = 6.2 * 72 / max(n, 1)  # width of one parameter column in points
     ms = float(np.clip(0.6 * col_pt, 0.4, 2.0))
-    per_col = max((d.poincare.shape[1] for d in sweep.directions if d.poincare is not None),
-                  default=0)
+    per_col = max(
+        (d.poincare.shape[1] for d in sweep.directions if d.poincare is not None), default=0
+    )
     if per_col > 200:
         ms = min(ms, 0.6)
     return ms
@@ -532,8 +533,16 @@ def mark_failed(ax, sweep: Sweep) -> list:
     )
     n = sweep.n_failed
     return [
-        Line2D([], [], ls="none", marker="x", ms=4.5, mew=1.1, color=FAILED_COLOR,
-               label=f"failed ({n})")
+        Line2D(
+            [],
+            [],
+            ls="none",
+            marker="x",
+            ms=4.5,
+            mew=1.1,
+            color=FAILED_COLOR,
+            label=f"failed ({n})",
+        )
     ]
 
 

@@ -69,8 +69,16 @@ def figure(sweep: Sweep, index: int = 0) -> Figure:
             # later directions are drawn smaller on top, so coinciding attractors stay visible
             ms = size if rank == 0 or not multi else 0.55 * size
             ax_bif.plot(
-                x, y, ls="none", marker="o", ms=ms, mew=0, color=d.color,
-                alpha=0.8, rasterized=True, zorder=2,
+                x,
+                y,
+                ls="none",
+                marker="o",
+                ms=ms,
+                mew=0,
+                color=d.color,
+                alpha=0.8,
+                rasterized=True,
+                zorder=2,
             )
         ax_bif.set_ylabel(sweep.observable_label(index))
 
@@ -80,7 +88,11 @@ def figure(sweep: Sweep, index: int = 0) -> Figure:
                 if d.n_lyapunov == 0:
                     continue
                 ax_lle.plot(
-                    *d.line(d.lyapunov, 0), "-", color=d.color, alpha=0.9, zorder=3,
+                    *d.line(d.lyapunov, 0),
+                    "-",
+                    color=d.color,
+                    alpha=0.9,
+                    zorder=3,
                     **line_style(d.n),
                 )
             ax_lle.axhline(0.0, color="0.25", lw=0.8, ls="--", zorder=2)

@@ -41,7 +41,11 @@ def figure(sweep: Sweep) -> Figure:
                 if i >= d.n_rms_obs:
                     continue
                 ax.plot(
-                    *d.line(d.rms, i), "-", color=d.color, alpha=0.9, zorder=3,
+                    *d.line(d.rms, i),
+                    "-",
+                    color=d.color,
+                    alpha=0.9,
+                    zorder=3,
                     **line_style(d.n),
                 )
             ax.set_ylabel(f"RMS {sweep.observable_symbol(i)}")

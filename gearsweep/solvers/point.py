@@ -121,13 +121,26 @@ def integrate(
 
 
 def monodromy(
-    model: Model, p: np.ndarray, period: float, periodic: bool, y0: np.ndarray,
+    model: Model,
+    p: np.ndarray,
+    period: float,
+    periodic: bool,
+    y0: np.ndarray,
     steps_per_period: int = 256,
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """Period map y0 -> y(T) and its Jacobian (monodromy matrix, dim x dim) over one period."""
     res = integrate(
-        model, p, period, periodic, y0, steps_per_period=steps_per_period,
-        transient_periods=0, periods=1, tangents=np.eye(model.dim), renormalize=False,
-        rms=False, max_poincare=1,
+        model,
+        p,
+        period,
+        periodic,
+        y0,
+        steps_per_period=steps_per_period,
+        transient_periods=0,
+        periods=1,
+        tangents=np.eye(model.dim),
+        renormalize=False,
+        rms=False,
+        max_poincare=1,
     )
     return res.final_state, res.tangent, res.status

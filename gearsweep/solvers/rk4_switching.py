@@ -119,8 +119,28 @@ def _crossed(g, s):
 
 
 @kernel_function
-def _substeps(y, V, tau0, h, p, s, g, ge, gend, crossed, ew, ynew, Vnew, wy, wV, ytmp,
-              Vtmp, jac, k, max_switches):
+def _substeps(
+    y,
+    V,
+    tau0,
+    h,
+    p,
+    s,
+    g,
+    ge,
+    gend,
+    crossed,
+    ew,
+    ynew,
+    Vnew,
+    wy,
+    wV,
+    ytmp,
+    Vtmp,
+    jac,
+    k,
+    max_switches,
+):
     """Advance (y, V) by h from time tau0 through every switching crossing on the way.
 
     Returns the number of crossings located, or -1 if more than ``max_switches`` occur.
@@ -134,8 +154,7 @@ def _substeps(y, V, tau0, h, p, s, g, ge, gend, crossed, ew, ynew, Vnew, wy, wV,
         excitation(tau0 + off, p, ew[0])
         excitation(tau0 + off + 0.5 * rem, p, ew[1])
         excitation(tau0 + off + rem, p, ew[2])
-        _rk4(y, V, rem, ew[0], ew[1], ew[2], p, s, g, False, ynew, Vnew, wy, wV, ytmp, Vtmp,
-             jac, k)
+        _rk4(y, V, rem, ew[0], ew[1], ew[2], p, s, g, False, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k)
         switching(ynew, p, ge)
         if not _crossed(ge, s):
             for i in range(DIM):
@@ -171,8 +190,26 @@ def _substeps(y, V, tau0, h, p, s, g, ge, gend, crossed, ew, ynew, Vnew, wy, wV,
                     c = 0.5 * (a + b)
                 excitation(tau0 + off + 0.5 * c, p, ew[1])
                 excitation(tau0 + off + c, p, ew[2])
-                _rk4(y, V, c, ew[0], ew[1], ew[2], p, s, g, False, ynew, Vnew, wy, wV,
-                     ytmp, Vtmp, jac, 0)
+                _rk4(
+                    y,
+                    V,
+                    c,
+                    ew[0],
+                    ew[1],
+                    ew[2],
+                    p,
+                    s,
+                    g,
+                    False,
+                    ynew,
+                    Vnew,
+                    wy,
+                    wV,
+                    ytmp,
+                    Vtmp,
+                    jac,
+                    0,
+                )
                 switching(ynew, p, ge)
                 fc = ge[i]
                 if abs(fc) <= gtol or b - a <= 1e-15 * h:
@@ -195,8 +232,26 @@ def _substeps(y, V, tau0, h, p, s, g, ge, gend, crossed, ew, ynew, Vnew, wy, wV,
         # Land on the earliest surface with the tangent vectors, then switch branch.
         excitation(tau0 + off + 0.5 * theta_min, p, ew[1])
         excitation(tau0 + off + theta_min, p, ew[2])
-        _rk4(y, V, theta_min, ew[0], ew[1], ew[2], p, s, g, False, ynew, Vnew, wy, wV,
-             ytmp, Vtmp, jac, k)
+        _rk4(
+            y,
+            V,
+            theta_min,
+            ew[0],
+            ew[1],
+            ew[2],
+            p,
+            s,
+            g,
+            False,
+            ynew,
+            Vnew,
+            wy,
+            wV,
+            ytmp,
+            Vtmp,
+            jac,
+            k,
+        )
         for i in range(DIM):
             y[i] = ynew[i]
             for j in range(k):
@@ -217,9 +272,25 @@ def _substeps(y, V, tau0, h, p, s, g, ge, gend, crossed, ew, ynew, Vnew, wy, wV,
 
 
 @njit(cache=True)
-def integrate_point(y0, V0, p, period, periodic, steps_per_period, transient_periods, periods,
-                    locate, max_switches, renormalize, obs_index, max_poincare, want_rms,
-                    hist_stride, hist, runaway_limit):
+def integrate_point(
+    y0,
+    V0,
+    p,
+    period,
+    periodic,
+    steps_per_period,
+    transient_periods,
+    periods,
+    locate,
+    max_switches,
+    renormalize,
+    obs_index,
+    max_poincare,
+    want_rms,
+    hist_stride,
+    hist,
+    runaway_limit,
+):
     """Integrate one parameter point: transient, then the analysed periods.
 
     Parameters
@@ -260,17 +331,57 @@ def integrate_point(y0, V0, p, period, periodic, steps_per_period, transient_per
     lyap = np.full(N_TANGENT, np.nan)
     table = np.empty((2 * steps_per_period + 1, N_EXCITATION))
     obs = np.empty(N_OBSERVABLES)
-    out = _periods(y, V, p, period, periodic, steps_per_period, transient_periods, periods,
-                   locate, max_switches, renormalize, obs_index, want_rms, hist_stride, hist,
-                   runaway_limit, obs, poincare, rms, lyap, table)
+    out = _periods(
+        y,
+        V,
+        p,
+        period,
+        periodic,
+        steps_per_period,
+        transient_periods,
+        periods,
+        locate,
+        max_switches,
+        renormalize,
+        obs_index,
+        want_rms,
+        hist_stride,
+        hist,
+        runaway_limit,
+        obs,
+        poincare,
+        rms,
+        lyap,
+        table,
+    )
     status, n_poincare, n_events, n_hist, per = out
     return status, y, V, lyap, poincare, n_poincare, rms, n_events, n_hist, per
 
 
 @kernel_function
-def _periods(y_io, V_io, p, period, periodic, steps_per_period, transient_periods, periods,
-             locate, max_switches, renormalize, obs_index, want_rms, hist_stride, hist,
-             runaway_limit, obs, poincare, rms, lyap, table):
+def _periods(
+    y_io,
+    V_io,
+    p,
+    period,
+    periodic,
+    steps_per_period,
+    transient_periods,
+    periods,
+    locate,
+    max_switches,
+    renormalize,
+    obs_index,
+    want_rms,
+    hist_stride,
+    hist,
+    runaway_limit,
+    obs,
+    poincare,
+    rms,
+    lyap,
+    table,
+):
     """The time loop of :func:`integrate_point`.
 
     The state, the tangent vectors and every work array live on the stack of this function
@@ -343,8 +454,28 @@ def _periods(y_io, V_io, p, period, periodic, steps_per_period, transient_period
                 switching(ynew, p, ge)
                 crossing = _crossed(ge, s)
             if crossing:
-                ev = _substeps(y, V, tau_base + j * h, h, p, s, g, ge, gend, crossed, ew, ynew,
-                               Vnew, wy, wV, ytmp, Vtmp, jac, k, max_switches)
+                ev = _substeps(
+                    y,
+                    V,
+                    tau_base + j * h,
+                    h,
+                    p,
+                    s,
+                    g,
+                    ge,
+                    gend,
+                    crossed,
+                    ew,
+                    ynew,
+                    Vnew,
+                    wy,
+                    wV,
+                    ytmp,
+                    Vtmp,
+                    jac,
+                    k,
+                    max_switches,
+                )
                 if ev < 0:
                     status = SWITCH_LIMIT
                     break
