@@ -44,3 +44,26 @@ sweep:
 points:                                 # kept time histories
   - {backlash: 0.9}
   - {backlash: 1.9}
+# Seed 000 §3: stochastic assembly backlash B ~ N(μ, σ²) over a batch of gear pairs.
+# The seed's table gives its variance column as 0.012, 0.019², 0.025², 0.032, 0.042, mixing σ
+# and σ²; we read it as σ = 0.012, 0.019, 0.025, 0.032, 0.042, i.e. the σ² below.
+# Means: spread over the stable intervals the deterministic sweep finds (with these parameters
+# the whole of [0, 2] is non-chaotic, see `gearsweep table`), including the seed's μ = 0.9.
+stochastic:
+  parameter: backlash
+  distribution: normal
+  mean: [0.3, 0.6, 0.9, 1.2, 1.5, 1.8]
+  variance: [0.0, 0.000144, 0.000361, 0.000625, 0.001024, 0.001764]
+  samples: 300                          # N pairs per (μ, σ²), as in the seed
+  seed: 20261215
+  method: both                          # Monte Carlo (the seed's) and quadrature (exact)
+  threshold: 0.0                        # LLE > 0 counts as chaotic
+  critical_variance:
+    criterion: any_chaotic
+    confidence: 0.95
+    r_tolerance: 1.0e-6                 # quadrature: R above 1e-4 % counts as "first met"
+    means: {start: 0.05, stop: 1.95, num: 39}   # the σc²(μ) curve
+  quadrature:
+    grid_points: 201                    # LLE map before refinement
+    range: [0.0, 2.5]                   # map range: covers every density used
+    tolerance: 1.0e-6                   # bisection width of the critical backlash values

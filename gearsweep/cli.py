@@ -80,11 +80,6 @@ def run(config, out, jobs, backend, scheduler, overrides, resume, overwrite, qui
     from gearsweep.store import StoreError
 
     study = _load(config, overrides)
-    if study.get("stochastic"):
-        _fail(
-            f"{config}: `stochastic`: stochastic studies are not implemented in this version "
-            "(seed 000 §3 is planned); remove the section or set `--set stochastic=null`."
-        )
     out_path = Path(out) if out else Path("results") / f"{study['study']}.h5"
     command = shlex.join(["gearsweep", *sys.argv[1:]]) if sys.argv else "gearsweep run"
     try:
@@ -111,6 +106,8 @@ def run(config, out, jobs, backend, scheduler, overrides, resume, overwrite, qui
         sys.exit(EXIT_INTERRUPTED)
     if not quiet:
         click.echo(_run_summary(study, report))
+        if report.stochastic is not None:
+            click.echo("\n" + _stochastic_summary(report.store))
     if report.n_failed:
         click.echo(
             f"{report.n_failed} point(s) failed; their status and message are in {report.store}",
@@ -153,6 +150,24 @@ def _run_summary(study: dict, report) -> str:
             )
         if len(runs) > 40:
             lines.append(f"  ... {len(runs) - 39} more in `gearsweep table {report.store}`")
+    return "\n".join(lines)
+
+
+def _stochastic_summary(store) -> str:
+    from gearsweep.store import open_store
+    from gearsweep.tables import critical_rows, stochastic_rows
+
+    with open_store(store) as f:
+        g = f["stochastic"]
+        cv = ", ".join(f"{v:.6f}" for v in g["critical_values"][()]) or "none found"
+        lines = [
+            f"stochastic `{g.attrs['parameter']}` ({g.attrs['distribution']}, "
+            f"method {g.attrs['method']}): critical values {cv}"
+        ]
+        for header, rows in (critical_rows(f), stochastic_rows(f)):
+            width = max(len(h) for h in header) + 1
+            lines.append("  " + " ".join(f"{h:>{width}}" for h in header))
+            lines.extend("  " + " ".join(f"{c:>{width}}" for c in r) for r in rows[:60])
     return "\n".join(lines)
 
 
@@ -275,69 +290,27 @@ def models(name) -> None:
 @click.argument("store", type=click.Path(dir_okay=False))
 @click.option("--csv", "as_csv", is_flag=True, help="Comma-separated values instead of Markdown.")
 def table(store, as_csv) -> None:
-    """The study's result tables: intervals of motion along each sweep line."""
-    import numpy as np
-
-    from gearsweep.analysis.classify import intervals, motion_label
+    """The study's result tables: per mean, the chaotic index vs variance (seed 000 §3), the
+    critical variances; the intervals of motion along each sweep line."""
     from gearsweep.store import StoreError, open_store
+    from gearsweep.tables import critical_rows, format_table, interval_rows, stochastic_rows
 
     try:
         f = open_store(store)
     except StoreError as exc:
         _fail(str(exc))
         return
+    blocks = []
     with f:
-        if "sweep" not in f:
-            click.echo(f"{store}: no tables in this store")
-            return
-        parameter = f["sweep"].attrs["parameter"]
-        header = [
-            "direction",
-            f"{parameter} from",
-            f"{parameter} to",
-            "motion",
-            "points",
-            "LLE min",
-            "LLE max",
-        ]
-        rows = []
-        for direction in f["sweep"]:
-            d = f["sweep"][direction]
-            values, motion, period = d["values"][()], d["motion"][()], d["period"][()]
-            lle = d["lyapunov"][()]
-            order = np.argsort(values, kind="stable")
-            pos = 0
-            for r in intervals(values, motion, period):
-                idx = order[pos : pos + r["points"]]
-                pos += r["points"]
-                lo = hi = float("nan")
-                if lle.shape[1]:
-                    lo, hi = float(np.nanmin(lle[idx, 0])), float(np.nanmax(lle[idx, 0]))
-                rows.append(
-                    [
-                        direction,
-                        f"{r['start']:.6g}",
-                        f"{r['stop']:.6g}",
-                        motion_label(r["motion"], r["period"]),
-                        str(r["points"]),
-                        f"{lo:.5f}",
-                        f"{hi:.5f}",
-                    ]
-                )
-    if as_csv:
-        import csv
-        import io
-
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(header)
-        w.writerows(rows)
-        click.echo(buf.getvalue(), nl=False)
-    else:
-        click.echo("| " + " | ".join(header) + " |")
-        click.echo("|" + "|".join("---" for _ in header) + "|")
-        for r in rows:
-            click.echo("| " + " | ".join(r) + " |")
+        if "stochastic" in f:
+            blocks.append(stochastic_rows(f))
+            blocks.append(critical_rows(f))
+        if "sweep" in f:
+            blocks.append(interval_rows(f))
+    if not blocks:
+        click.echo(f"{store}: no tables in this store")
+        return
+    click.echo("\n".join(format_table(h, r, as_csv) for h, r in blocks), nl=False)
 
 
 if __name__ == "__main__":  # pragma: no cover

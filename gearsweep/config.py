@@ -57,8 +57,10 @@ STOCHASTIC_KEYS = (
     "method",
     "threshold",
     "critical_variance",
+    "quadrature",
 )
-CRITICAL_VARIANCE_KEYS = ("criterion", "confidence")
+CRITICAL_VARIANCE_KEYS = ("criterion", "confidence", "r_tolerance", "means")
+QUADRATURE_KEYS = ("grid_points", "range", "tolerance")
 RUN_KEYS = ("jobs", "backend", "scheduler", "batch_size")
 
 SOLVER_METHODS = ("rk4",)
@@ -67,7 +69,7 @@ SOLVER_INT_MINIMUM = {"steps_per_period": 8, "transient_periods": 0, "periods": 
 SOLVER_SWEEPABLE = tuple(f"solver.{key}" for key in SOLVER_INT_MINIMUM)
 DIRECTIONS = ("independent", "forward", "backward", "both")
 DISTRIBUTIONS = ("normal", "truncated_normal", "uniform")
-STOCHASTIC_METHODS = ("monte_carlo", "quadrature")
+STOCHASTIC_METHODS = ("monte_carlo", "quadrature", "both")
 CRITERIA = ("any_chaotic",)
 BACKENDS = ("loky", "dask")
 
@@ -95,7 +97,14 @@ STOCHASTIC_DEFAULTS: dict[str, Any] = {
     "method": "monte_carlo",
     "threshold": 0.0,
 }
-CRITICAL_VARIANCE_DEFAULTS: dict[str, Any] = {"criterion": "any_chaotic", "confidence": 0.95}
+CRITICAL_VARIANCE_DEFAULTS: dict[str, Any] = {
+    "criterion": "any_chaotic",
+    "confidence": 0.95,
+    "r_tolerance": 1e-6,
+    "means": None,
+}
+#: the LLE map of the quadrature and of the critical values (seed 000 §3)
+QUADRATURE_DEFAULTS: dict[str, Any] = {"grid_points": 201, "range": None, "tolerance": 1e-6}
 RUN_DEFAULTS: dict[str, Any] = {
     "jobs": None,
     "backend": "loky",
@@ -780,6 +789,20 @@ def _resolve_stochastic(ctx: _Ctx, value: Any, model: Model, params: dict) -> di
         **CRITICAL_VARIANCE_DEFAULTS,
         **_section(ctx, sec.get("critical_variance"), cpath, CRITICAL_VARIANCE_KEYS),
     }
+    qpath = path + ("quadrature",)
+    quad = {**QUADRATURE_DEFAULTS, **_section(ctx, sec.get("quadrature"), qpath, QUADRATURE_KEYS)}
+    value_check = _param_value_checker(ctx, model, params, name)
+    means_curve = None
+    if critical["means"] is not None:
+        means_curve = _check_grid(ctx, critical["means"], cpath + ("means",), value_check)
+    q_range = quad["range"]
+    if q_range is not None:
+        rpath = qpath + ("range",)
+        if not isinstance(q_range, list | tuple) or len(q_range) != 2:
+            raise ctx.error(rpath, "must be null or a pair [low, high]", q_range)
+        q_range = [value_check(v, rpath + (i,)) for i, v in enumerate(q_range)]
+        if not q_range[0] < q_range[1]:
+            raise ctx.error(rpath, "low must be below high", q_range)
     return {
         "parameter": name,
         "distribution": _check_choice(
@@ -805,6 +828,25 @@ def _resolve_stochastic(ctx: _Ctx, value: Any, model: Model, params: dict) -> di
                 maximum=1.0,
                 exclusive_min=True,
                 exclusive_max=True,
+            ),
+            "r_tolerance": _check_float(
+                ctx,
+                critical["r_tolerance"],
+                cpath + ("r_tolerance",),
+                minimum=0.0,
+                maximum=1.0,
+                exclusive_min=True,
+                exclusive_max=True,
+            ),
+            "means": means_curve,
+        },
+        "quadrature": {
+            "grid_points": _check_int(
+                ctx, quad["grid_points"], qpath + ("grid_points",), minimum=3
+            ),
+            "range": q_range,
+            "tolerance": _check_float(
+                ctx, quad["tolerance"], qpath + ("tolerance",), minimum=0.0, exclusive_min=True
             ),
         },
     }
@@ -1013,6 +1055,8 @@ _ORDER: dict[KeyPath, Sequence[str]] = {
     ("stochastic", "mean"): GRID_KEYS,
     ("stochastic", "variance"): GRID_KEYS,
     ("stochastic", "critical_variance"): CRITICAL_VARIANCE_KEYS,
+    ("stochastic", "critical_variance", "means"): GRID_KEYS,
+    ("stochastic", "quadrature"): QUADRATURE_KEYS,
     ("run",): RUN_KEYS,
 }
 

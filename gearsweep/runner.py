@@ -46,6 +46,7 @@ class RunReport:
     n_failed: int
     interrupted: bool = False
     lines: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
+    stochastic: dict | None = None
 
 
 # ---------------------------------------------------------------------------------------
@@ -197,6 +198,58 @@ def run_history(study: dict, i: int, overrides: dict) -> tuple[int, dict, dict]:
     params, solver = point_params(study, None, None)
     params.update({k: float(v) for k, v in overrides.items()})
     return i, params, compute_point(model, study, params, solver, None, history=True)
+
+
+def run_values(study: dict, parameter: str, values: list[float]) -> dict[str, np.ndarray]:
+    """Independent points at ``values`` of ``parameter`` (stochastic studies): LLE, motion,
+    period and status arrays in the order of ``values``."""
+    model = get_model(study["model"]["name"])
+    out = {
+        k: np.empty(len(values), dt)
+        for k, dt in (
+            ("lle", float),
+            ("motion", np.int8),
+            ("period", np.int32),
+            ("status", np.int32),
+        )
+    }
+    for i, v in enumerate(values):
+        params, solver = point_params(study, parameter, v)
+        res = compute_point(model, study, params, solver, None)
+        out["lle"][i] = res["lyapunov"][0] if res["status"] == st.OK else np.nan
+        out["motion"][i], out["period"][i] = res["motion"], res["period"]
+        out["status"][i] = res["status"]
+    return out
+
+
+def critical_sigma_task(
+    study: dict,
+    parameter: str,
+    kind: str,
+    mean: float,
+    u_extremes: list[float],
+    sigma_max: float,
+    lower: float | None,
+    threshold: float,
+) -> tuple[float, int]:
+    """Monte Carlo critical σ of one mean (common random numbers, extreme draws) and the
+    number of kernel calls it took; see
+    :func:`gearsweep.analysis.stochastic.critical_sigma_common_draws`."""
+    from gearsweep.analysis.stochastic import critical_sigma_common_draws
+
+    calls = [0]
+
+    def is_chaotic(values: np.ndarray) -> np.ndarray:
+        calls[0] += len(values)
+        r = run_values(study, parameter, [float(v) for v in values])
+        return np.nan_to_num(r["lle"], nan=-np.inf) > threshold
+
+    if not sigma_max > 0:  # also NaN: no chaotic map point to bracket with
+        return float("nan"), 0
+    sigma = critical_sigma_common_draws(
+        is_chaotic, np.asarray(u_extremes), kind, mean, sigma_max, lower
+    )
+    return sigma, calls[0]
 
 
 # ---------------------------------------------------------------------------------------
@@ -474,8 +527,10 @@ def run_study(
     n_failed = 0
     interrupted = False
     bar = None
+    stochastic_summary = None
     try:
         first = _first_tasks(study, lines, done, jobs, run_cfg.get("batch_size"), writer)
+        jobs_stochastic = jobs
         if backend == "loky" and auto_jobs:
             todo = n_points - int(sum(m.sum() for m in done.values()))
             jobs = effective_jobs(jobs, study, todo, len(first))
@@ -510,6 +565,18 @@ def run_study(
             writer.flush()
             if bar is not None:
                 bar.update(count)
+        if study.get("stochastic"):
+            if bar is not None:
+                bar.close()
+                from tqdm import tqdm
+
+                bar = tqdm(unit="pt", desc=f"{study['study']} stochastic", file=sys.stderr)
+            from gearsweep.runner_stochastic import run_stochastic
+
+            with _executor(jobs_stochastic, backend, scheduler) as ex:
+                result = run_stochastic(ex, study, bar.update if bar is not None else None)
+            writer.write_stochastic(study["stochastic"], model, result)
+            stochastic_summary = result
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -527,4 +594,8 @@ def run_study(
         }
         n_failed += int(np.sum(summary_lines[direction]["status"] != 0))
     path = writer.finish(elapsed)
-    return RunReport(path, elapsed, n_points, n_failed, lines=summary_lines)
+    if stochastic_summary is not None:
+        n_points += int(stochastic_summary["kernel_calls"])
+    return RunReport(
+        path, elapsed, n_points, n_failed, lines=summary_lines, stochastic=stochastic_summary
+    )

@@ -228,6 +228,101 @@ class StoreWriter:
         ds.attrs["units"] = "state units"
         ds.attrs["description"] = "state at the sample times"
 
+    def write_stochastic(self, spec: dict, model, result: dict) -> None:
+        """``/stochastic`` (SPEC.md): grid, chaotic index, LLE statistics, critical variance
+        and values, Monte Carlo samples, the quadrature's LLE map and the σc²(μ) curve.
+
+        With ``method: both`` the SPEC paths hold the Monte Carlo results (the paper's
+        method) and ``/stochastic/quadrature/`` the quadrature ones."""
+        if "stochastic" in self.f:
+            del self.f["stochastic"]
+        g = self.f.create_group("stochastic")
+        par = model.parameter(spec["parameter"])
+        methods = result["methods"]
+        primary = methods[0]
+        a = g.attrs
+        a["parameter"] = spec["parameter"]
+        a["parameter_label"] = par.symbol or spec["parameter"]
+        a["distribution"] = spec["distribution"]
+        a["method"] = spec["method"]
+        a["primary_method"] = primary
+        a["threshold"] = float(spec["threshold"])
+        a["criterion"] = spec["critical_variance"]["criterion"]
+        a["confidence"] = float(spec["critical_variance"]["confidence"])
+        a["r_tolerance"] = float(spec["critical_variance"]["r_tolerance"])
+        a["samples"] = int(spec["samples"])
+        a["seed"] = int(spec["seed"])
+        a["map_range"] = np.asarray(result["map_range"], float)
+        a["critical_variance_criterion"] = (
+            "Monte Carlo: smallest variance at which the Clopper-Pearson lower bound of R is "
+            "above 0 (at least one chaotic draw, common random numbers); quadrature: smallest "
+            "variance at which R exceeds r_tolerance"
+        )
+        unit = par.unit
+
+        def put(path: str, data, units: str, description: str) -> None:
+            ds = g.create_dataset(path, data=np.asarray(data))
+            ds.attrs["units"] = units
+            ds.attrs["description"] = description
+
+        put("mean", result["mean"], unit, f"means of `{spec['parameter']}`")
+        put("variance", result["variance"], f"({unit})²", "variances σ²")
+        results = {"monte_carlo": result.get("monte_carlo"), "quadrature": result.get("quadrature")}
+        for method in methods:
+            r = results[method]
+            prefix = "" if method == primary else "quadrature/"
+            put(
+                prefix + "chaotic_index",
+                r["chaotic_index"],
+                "%",
+                f"R: share of pairs with LLE > threshold ({method})",
+            )
+            put(prefix + "lle_mean", r["lle_mean"], "1/τ", f"E[LLE] ({method})")
+            put(prefix + "lle_std", r["lle_std"], "1/τ", f"STD[LLE] ({method})")
+            put(
+                prefix + "critical_variance",
+                np.asarray(result[f"sigma_{method}_grid"]) ** 2,
+                f"({unit})²",
+                f"σc² per mean ({method}; NaN: not reached)",
+            )
+            if method == "monte_carlo":
+                put(
+                    "chaotic_index_ci",
+                    r["chaotic_index_ci"],
+                    "%",
+                    "Clopper-Pearson interval of R at the stated confidence",
+                )
+                put("samples/values", r["samples_values"], unit, "drawn parameter values")
+                put("samples/lle", r["samples_lle"], "1/τ", "LLE of each draw (NaN: failed)")
+            else:
+                put(
+                    prefix + "uncovered_mass",
+                    r["uncovered_mass"],
+                    "-",
+                    "probability mass outside the LLE map (should be ~0)",
+                )
+        put(
+            "critical_values",
+            result["critical_values"],
+            unit,
+            "parameter values where the LLE sign or the motion class changes",
+        )
+        m = result["map"]
+        put("map/values", m.values, unit, "LLE map: parameter values (sorted)")
+        put("map/lle", m.lle, "1/τ", "LLE map: largest Lyapunov exponent")
+        put("map/motion", m.motion, "-", "LLE map: motion class code")
+        put("map/period", m.period, "forcing periods", "LLE map: detected period")
+        g["map/motion"].attrs["motion_codes"] = MOTION_CODES_JSON
+        put("critical_curve/mean", result["curve_means"], unit, "means of the σc²(μ) curve")
+        for method in methods:
+            put(
+                f"critical_curve/variance_{method}",
+                np.asarray(result[f"sigma_{method}_curve"]) ** 2,
+                f"({unit})²",
+                f"σc²(μ) ({method}; NaN: not reached)",
+            )
+        self.f.flush()
+
     def flush(self) -> None:
         self.f.flush()
 

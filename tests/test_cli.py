@@ -102,8 +102,8 @@ def test_run_exit_1_when_points_fail(tmp_path):
         ("study: x\nmodel: {name: sbg_mesh\n", "line"),
         ("study: x\nmodel: {name: sbg_mesh}\nsweep: {parameter: gap, values: [1]}\n", "gap"),
         (
-            "study: x\nmodel: {name: sbg_mesh}\nstochastic: {mean: [0.9], variance: [0.0]}\n",
-            "stochastic",
+            "study: x\nmodel: {name: sbg_mesh}\nstochastic: {mean: [0.9], variance: [-1.0]}\n",
+            "stochastic.variance",
         ),
     ],
 )
@@ -113,9 +113,6 @@ def test_bad_study_exit_2_nothing_written(tmp_path, text, expected):
     out = tmp_path / "never.h5"
     for cmd in (["validate", p], ["run", p, "--out", out]):
         r = invoke(*cmd)
-        if cmd[0] == "validate" and expected == "stochastic":
-            assert r.exit_code == 0  # valid file; only `run` refuses the unimplemented section
-            continue
         assert r.exit_code == 2, r.output
         assert expected in r.output
         assert "Traceback" not in r.output

@@ -177,7 +177,13 @@ def test_spec_example_resolves(tmp_path):
     np.testing.assert_array_equal(
         grid_values(sto["variance"]), [0.0, 0.000144, 0.000361, 0.000625, 0.001024, 0.001764]
     )
-    assert sto["critical_variance"] == {"criterion": "any_chaotic", "confidence": 0.95}
+    assert sto["critical_variance"] == {
+        "criterion": "any_chaotic",
+        "confidence": 0.95,
+        "r_tolerance": 1e-6,
+        "means": None,
+    }
+    assert sto["quadrature"] == {"grid_points": 201, "range": None, "tolerance": 1e-6}
     assert study["points"] == [{"backlash": 0.9}, {"backlash": 1.9}]
     assert study["run"]["jobs"] == 2
 

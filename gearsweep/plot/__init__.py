@@ -13,13 +13,16 @@ from pathlib import Path
 import h5py
 
 from gearsweep import SCHEMA_VERSION
-from gearsweep.plot import bifurcation, phase, rms
+from gearsweep.plot import bifurcation, phase, rms, stochastic
 from gearsweep.plot._common import FORMATS, chaotic_spans, check_format, check_schema, study_name
 
 KINDS: dict[str, Callable[[h5py.File, Path, str], list[Path]]] = {
     "bifurcation": bifurcation.render,
     "rms": rms.render,
     "phase": phase.render,
+    "critical_variance": stochastic.render_critical_variance,
+    "chaotic_index": stochastic.render_chaotic_index,
+    "lle_histograms": stochastic.render_lle_histograms,
 }
 
 __all__ = ["FORMATS", "KINDS", "chaotic_spans", "render", "resolve_kinds"]
