@@ -34,6 +34,7 @@ test-slow: $(STAMP_DEV)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench.py
+	$(PY) benchmarks/bench_stochastic.py
 
 lint: $(STAMP_DEV)
 	$(VENV)/bin/ruff check gearsweep tests benchmarks

@@ -159,7 +159,10 @@ def _stochastic_summary(store) -> str:
 
     with open_store(store) as f:
         g = f["stochastic"]
-        cv = ", ".join(f"{v:.6f}" for v in g["critical_values"][()]) or "none found"
+        values = g["critical_values"][()]
+        cv = ", ".join(f"{v:.6f}" for v in values[:12]) or "none found"
+        if values.size > 12:
+            cv += f", ... ({values.size} in all; `gearsweep table` lists them)"
         lines = [
             f"stochastic `{g.attrs['parameter']}` ({g.attrs['distribution']}, "
             f"method {g.attrs['method']}): critical values {cv}"
@@ -293,7 +296,13 @@ def table(store, as_csv) -> None:
     """The study's result tables: per mean, the chaotic index vs variance (seed 000 §3), the
     critical variances; the intervals of motion along each sweep line."""
     from gearsweep.store import StoreError, open_store
-    from gearsweep.tables import critical_rows, format_table, interval_rows, stochastic_rows
+    from gearsweep.tables import (
+        critical_rows,
+        critical_value_rows,
+        format_table,
+        interval_rows,
+        stochastic_rows,
+    )
 
     try:
         f = open_store(store)
@@ -305,6 +314,7 @@ def table(store, as_csv) -> None:
         if "stochastic" in f:
             blocks.append(stochastic_rows(f))
             blocks.append(critical_rows(f))
+            blocks.append(critical_value_rows(f))
         if "sweep" in f:
             blocks.append(interval_rows(f))
     if not blocks:

@@ -70,6 +70,32 @@ def critical_rows(f: h5py.File) -> tuple[list[str], list[list[str]]]:
     return header, rows
 
 
+def critical_value_rows(f: h5py.File) -> tuple[list[str], list[list[str]]]:
+    """The critical parameter values (boundaries of LLE sign or motion class) with the class
+    on either side, from the quadrature's LLE map."""
+    from gearsweep.analysis.classify import motion_label
+
+    g = f["stochastic"]
+    p = g.attrs["parameter_label"]
+    x, lle = g["map/values"][()], g["map/lle"][()]
+    motion, period = g["map/motion"][()], g["map/period"][()]
+    header = [f"critical value ({p})", "below", "LLE below", "above", "LLE above"]
+    rows = []
+    for c in g["critical_values"][()]:
+        i = int(np.searchsorted(x, c))
+        i = min(max(i, 1), len(x) - 1)
+        rows.append(
+            [
+                f"{c:.6f}",
+                motion_label(motion[i - 1], period[i - 1]),
+                _num(lle[i - 1], ".4f"),
+                motion_label(motion[i], period[i]),
+                _num(lle[i], ".4f"),
+            ]
+        )
+    return header, rows
+
+
 def interval_rows(f: h5py.File) -> tuple[list[str], list[list[str]]]:
     """Intervals of equal motion class along each sweep line."""
     parameter = f["sweep"].attrs["parameter"]

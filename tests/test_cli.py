@@ -149,3 +149,39 @@ def test_info_and_plot_on_missing_store(tmp_path):
     assert invoke("info", tmp_path / "none.h5").exit_code == 2
     assert invoke("plot", tmp_path / "none.h5").exit_code == 2
     assert invoke("table", tmp_path / "none.h5").exit_code == 2
+
+
+STOCHASTIC = textwrap.dedent("""\
+    study: cli_stoch
+    model:
+      name: sbg_mesh
+      params: {d3: 1.0}
+    solver: {steps_per_period: 64, transient_periods: 20, periods: 40}
+    stochastic:
+      mean: [1.7]
+      variance: [0.0, 0.0025]
+      samples: 12
+      seed: 3
+      method: both
+      quadrature: {grid_points: 5, range: [1.6, 1.9], tolerance: 1.0e-2}
+    """)
+
+
+def test_stochastic_run_table_plot(tmp_path):
+    p = tmp_path / "stoch.yaml"
+    p.write_text(STOCHASTIC)
+    out = tmp_path / "stoch.h5"
+    r = invoke("run", p, "--out", out, "-j", "1")
+    assert r.exit_code == 0, r.output
+    assert "critical values" in r.output and "σc² (monte_carlo)" in r.output
+    r = invoke("table", out)
+    assert r.exit_code == 0
+    assert "| mean μ (b) | variance σ² | σ | R % (monte_carlo) | R 95% CI |" in r.output
+    assert "| 1.7 | 0.0025 | 0.05 |" in r.output
+    r = invoke("table", out, "--csv")
+    rows = [row for row in r.output.splitlines() if row.startswith("1.7,")]
+    assert len(rows) == 3  # two (mean, variance) rows and one critical-variance row
+    r = invoke("plot", out, "--out-dir", tmp_path / "fig")
+    assert r.exit_code == 0, r.output
+    for kind in ("critical_variance", "chaotic_index", "lle_histograms"):
+        assert (tmp_path / "fig" / f"{kind}.png").exists(), kind
