@@ -105,6 +105,39 @@ def test_run_exit_1_when_points_fail(tmp_path):
             "study: x\nmodel: {name: sbg_mesh}\nstochastic: {mean: [0.9], variance: [-1.0]}\n",
             "stochastic.variance",
         ),
+        (
+            "study: x\nmodel: {name: sbg_mesh}\nstochastic: {mean: [-0.5], variance: [0]}\n",
+            "stochastic.mean",
+        ),
+        (
+            "study: x\nmodel: {name: sbg_mesh}\nstochastic: {mean: [0.9], variance: [0],"
+            " distribution: gauss}\n",
+            "truncated_normal",
+        ),
+        (
+            "study: x\nmodel: {name: sbg_mesh}\nstochastic: {mean: [0.9], variance: [0],"
+            " quadrature: {range: [2.0, 1.0]}}\n",
+            "stochastic.quadrature.range",
+        ),
+        (
+            "study: x\nmodel: {name: sbg_mesh}\nstochastic: {mean: [0.9], variance: [0],"
+            " quadrature: {grid_point: 11}}\n",
+            "Did you mean `grid_points`?",
+        ),
+        (
+            "study: x\nmodel: {name: sbg_mesh}\nstochastic: {mean: [0.9], variance: [0],"
+            " critical_variance: {r_tolerance: 2}}\n",
+            "stochastic.critical_variance.r_tolerance",
+        ),
+        (
+            "study: x\nmodel: {name: sbg_mesh}\nstochastic: {mean: [0.9], variance: [0],"
+            " samples: 0}\n",
+            "stochastic.samples",
+        ),
+        (
+            "study: x\nmodel: {name: sbg_mesh}\nstochastic: {variance: [0]}\n",
+            "mean",
+        ),
     ],
 )
 def test_bad_study_exit_2_nothing_written(tmp_path, text, expected):
