@@ -47,9 +47,9 @@ def _variant(study: dict, method: str, fine: bool = False) -> dict:
     return s
 
 
-def _timed(ex, study: dict) -> tuple[dict, float]:
+def _timed(ex, study: dict, critical_values: bool = False) -> tuple[dict, float]:
     t0 = time.perf_counter()
-    out = run_stochastic(ex, study)
+    out = run_stochastic(ex, study, critical_values=critical_values)
     return out, time.perf_counter() - t0
 
 

@@ -31,8 +31,6 @@ CHUNK = 24
 MAP_SIGMAS = 8.0
 #: most bisection rounds of the map refinement
 MAX_REFINE_ROUNDS = 60
-#: kernel calls made by _evaluate in this process (reported by the run summary)
-_CALLS = [0]
 
 
 def _evaluate(ex, study: dict, parameter: str, values: np.ndarray) -> dict[str, np.ndarray]:
@@ -45,7 +43,6 @@ def _evaluate(ex, study: dict, parameter: str, values: np.ndarray) -> dict[str, 
         for c in range(0, len(values), CHUNK)
     ]
     parts = [f.result() for f in futures]
-    _CALLS[0] += len(values)
     out = {
         k: np.concatenate([p[k] for p in parts]) if parts else np.empty(0)
         for k in ("lle", "motion", "period", "status")
@@ -72,29 +69,67 @@ def _map_range(
     return lo, hi
 
 
-def build_map(ex, study: dict, spec: dict, lo: float, hi: float, progress=None) -> sto.LLEMap:
-    """LLE map on [lo, hi], refined by bisection where the class changes."""
+def _sign_candidates(
+    m: sto.LLEMap, threshold: float, tolerance: float, lo: float, hi: float
+) -> np.ndarray:
+    """Midpoints of adjacent map points on either side of LLE = threshold, wider than
+    ``tolerance`` and inside [lo, hi]: the bisection that the chaotic index needs."""
+    chaotic = np.nan_to_num(m.lle, nan=-np.inf) > threshold
+    v = m.values
+    sel = (chaotic[1:] != chaotic[:-1]) & (np.diff(v) > tolerance)
+    sel &= (v[1:] >= lo) & (v[:-1] <= hi)
+    mid = 0.5 * (v[:-1][sel] + v[1:][sel])
+    return mid[(mid > v[:-1][sel]) & (mid < v[1:][sel])]
+
+
+def build_map(
+    ex,
+    study: dict,
+    spec: dict,
+    lo: float,
+    hi: float,
+    cover: tuple[float, float],
+    calls: dict,
+    progress=None,
+    classes: bool = True,
+) -> sto.LLEMap:
+    """LLE map on [lo, hi]: a uniform grid, then bisection (1) of the LLE-sign boundaries
+    inside ``cover`` (where the densities of the grid have mass: what R needs), then (2) of
+    every class boundary (LLE sign, motion, period) on the whole map: the critical values.
+    ``calls`` receives the kernel calls of each phase ("grid", "sign", "class"); with
+    ``classes=False`` phase (2) is skipped."""
     parameter = spec["parameter"]
     thr = float(spec["threshold"])
     tol = float(spec["quadrature"]["tolerance"])
     x = np.linspace(lo, hi, int(spec["quadrature"]["grid_points"]))
     r = _evaluate(ex, study, parameter, x)
     m = sto.LLEMap(x, r["lle"], r["motion"], r["period"])
+    calls["grid"] = len(x)
     if progress:
         progress(len(x))
-    for _ in range(MAX_REFINE_ROUNDS):
-        cand = sto.refine_candidates(m, thr, tol)
-        if cand.size == 0:
-            break
-        r = _evaluate(ex, study, parameter, cand)
-        m = m.merged(cand, r["lle"], r["motion"], r["period"])
-        if progress:
-            progress(len(cand))
+    phases = (
+        ("sign", lambda mm: _sign_candidates(mm, thr, tol, *cover)),
+        ("class", lambda mm: sto.refine_candidates(mm, thr, tol)),
+    )
+    for phase, candidates in phases if classes else phases[:1]:
+        calls[phase] = 0
+        for _ in range(MAX_REFINE_ROUNDS):
+            cand = candidates(m)
+            if cand.size == 0:
+                break
+            r = _evaluate(ex, study, parameter, cand)
+            m = m.merged(cand, r["lle"], r["motion"], r["period"])
+            calls[phase] += len(cand)
+            if progress:
+                progress(len(cand))
     return m
 
 
-def run_stochastic(ex, study: dict, progress=None) -> dict[str, Any]:
-    """All results of the ``stochastic`` section, as arrays for the store."""
+def run_stochastic(ex, study: dict, progress=None, critical_values: bool = True) -> dict[str, Any]:
+    """All results of the ``stochastic`` section, as arrays for the store.
+
+    ``critical_values=False`` skips the bisection of the motion-class boundaries (the
+    benchmark uses it to count only the calls that each method needs for R and σc)."""
     from gearsweep.runner import critical_sigma_task
 
     spec = study["stochastic"]
@@ -123,7 +158,12 @@ def run_stochastic(ex, study: dict, progress=None) -> dict[str, Any]:
         "methods": methods,
         "map_range": (lo, hi),
     }
-    lle_map = build_map(ex, study, spec, lo, hi, progress)
+    calls: dict[str, int] = {}
+    cover = (
+        float(means.min()) - MAP_SIGMAS * sigma_grid_max,
+        float(means.max()) + MAP_SIGMAS * sigma_grid_max,
+    )
+    lle_map = build_map(ex, study, spec, lo, hi, cover, calls, progress, critical_values)
     out["map"] = lle_map
     out["critical_values"] = sto.critical_values(lle_map, thr)
     out["chaotic_intervals"] = sto.chaotic_intervals(lle_map, thr)
@@ -145,6 +185,7 @@ def run_stochastic(ex, study: dict, progress=None) -> dict[str, Any]:
             [row[:1] if u else row for row, u in zip(flat, unique_rows, strict=True)]
         )
         r = _evaluate(ex, study, spec["parameter"], todo)
+        calls["monte_carlo_draws"] = len(todo)
         if progress:
             progress(len(todo))
         lle = np.empty_like(flat)
@@ -154,6 +195,15 @@ def run_stochastic(ex, study: dict, progress=None) -> dict[str, Any]:
             lle[k] = r["lle"][pos : pos + take] if take == n else r["lle"][pos]
             pos += take
         lle = lle.reshape(values.shape)
+        # draws outside the parameter's range (a normal density reaching negative backlash)
+        # describe no gear pair: they count as failed draws, not as stable or chaotic ones
+        outside = np.zeros(values.shape, bool)
+        if lower is not None:
+            outside |= values < lower
+        if upper is not None:
+            outside |= values > upper
+        lle[outside] = np.nan
+        out["draws_outside_range"] = int(outside.sum())
         mc = {key: np.full(shape, np.nan) for key in ("chaotic_index", "lle_mean", "lle_std")}
         mc["chaotic_index_ci"] = np.full(shape + (2,), np.nan)
         for i in range(shape[0]):
@@ -221,9 +271,10 @@ def run_stochastic(ex, study: dict, progress=None) -> dict[str, Any]:
                 )
             results = [f.result() for f in futures]
             out[f"sigma_monte_carlo_{name}"] = np.array([r[0] for r in results])
-            _CALLS[0] += sum(r[1] for r in results)
+            calls[f"monte_carlo_sigma_{name}"] = sum(r[1] for r in results)
     out["curve_means"] = curve_means
-    out["kernel_calls"] = _CALLS[0]
+    out["calls"] = calls
+    out["kernel_calls"] = int(sum(calls.values()))
     return out
 
 
@@ -247,6 +298,11 @@ def _mc_sigma_max(
     if above.size and z_hi > 0:
         candidates.append((above.min() - mu) / z_hi)
     if below.size and z_lo < 0:
-        if lower is None or below.max() >= lower:
-            candidates.append((mu - below.max()) / -z_lo)
-    return min(candidates) if candidates else float("nan")
+        candidates.append((mu - below.max()) / -z_lo)
+    if not candidates:
+        return float("nan")
+    sigma_max = min(candidates)
+    # the lower extreme draw must stay inside the parameter's range (no negative backlash)
+    if lower is not None and z_lo < 0 and mu - sigma_max * -z_lo < lower:
+        return float("nan")
+    return sigma_max

@@ -253,6 +253,9 @@ class StoreWriter:
         a["samples"] = int(spec["samples"])
         a["seed"] = int(spec["seed"])
         a["map_range"] = np.asarray(result["map_range"], float)
+        a["draws_outside_range"] = int(result.get("draws_outside_range", 0))
+        a["kernel_calls"] = int(result.get("kernel_calls", 0))
+        a["kernel_calls_by_phase"] = json.dumps(result.get("calls", {}))
         a["critical_variance_criterion"] = (
             "Monte Carlo: smallest variance at which the Clopper-Pearson lower bound of R is "
             "above 0 (at least one chaotic draw, common random numbers); quadrature: smallest "
