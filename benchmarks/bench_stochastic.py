@@ -5,7 +5,7 @@
 For each study file (default: configs/sbg_backlash.yaml and configs/sbg_backlash_d3_1.yaml)
 its `stochastic` section is run three times in one process on the same worker pool:
 Monte Carlo (the seed's method, N draws per cell), quadrature (LLE map + bisection), and a
-fine quadrature reference (4x the map points, 100x tighter bisection). Printed: wall time,
+fine quadrature reference (4x the map points, 100x tighter bisections). Printed: wall time,
 kernel calls, and the chaotic index error of each method against the reference, max and mean
 over the (mean, variance) grid. The target of issue 3: quadrature needs at least 20x fewer
 kernel calls than Monte Carlo for an equal or smaller error. The Monte Carlo cell also gets
@@ -44,6 +44,7 @@ def _variant(study: dict, method: str, fine: bool = False) -> dict:
         q = spec["quadrature"]
         q["grid_points"] = 4 * int(q["grid_points"]) - 3
         q["tolerance"] = float(q["tolerance"]) / 100.0
+        q["refine_tolerance"] = float(q["refine_tolerance"]) / 100.0
     return s
 
 

@@ -56,4 +56,6 @@ stochastic:
   quadrature:
     grid_points: 201                    # LLE map before refinement
     range: [0.0, 2.5]                   # map range: covers every density used
+    refine_tolerance: 1.0e-4            # bisection of class changes under the densities (finds
+                                        # narrow chaotic windows between grid points)
     tolerance: 1.0e-6                   # bisection width of the critical backlash values

@@ -60,7 +60,7 @@ STOCHASTIC_KEYS = (
     "quadrature",
 )
 CRITICAL_VARIANCE_KEYS = ("criterion", "confidence", "r_tolerance", "means")
-QUADRATURE_KEYS = ("grid_points", "range", "tolerance")
+QUADRATURE_KEYS = ("grid_points", "range", "tolerance", "refine_tolerance")
 RUN_KEYS = ("jobs", "backend", "scheduler", "batch_size")
 
 SOLVER_METHODS = ("rk4",)
@@ -104,7 +104,12 @@ CRITICAL_VARIANCE_DEFAULTS: dict[str, Any] = {
     "means": None,
 }
 #: the LLE map of the quadrature and of the critical values (seed 000 §3)
-QUADRATURE_DEFAULTS: dict[str, Any] = {"grid_points": 201, "range": None, "tolerance": 1e-6}
+QUADRATURE_DEFAULTS: dict[str, Any] = {
+    "grid_points": 201,
+    "range": None,
+    "tolerance": 1e-6,
+    "refine_tolerance": 1e-4,
+}
 RUN_DEFAULTS: dict[str, Any] = {
     "jobs": None,
     "backend": "loky",
@@ -847,6 +852,13 @@ def _resolve_stochastic(ctx: _Ctx, value: Any, model: Model, params: dict) -> di
             "range": q_range,
             "tolerance": _check_float(
                 ctx, quad["tolerance"], qpath + ("tolerance",), minimum=0.0, exclusive_min=True
+            ),
+            "refine_tolerance": _check_float(
+                ctx,
+                quad["refine_tolerance"],
+                qpath + ("refine_tolerance",),
+                minimum=0.0,
+                exclusive_min=True,
             ),
         },
     }

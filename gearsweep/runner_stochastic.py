@@ -93,25 +93,40 @@ def build_map(
     progress=None,
     classes: bool = True,
 ) -> sto.LLEMap:
-    """LLE map on [lo, hi]: a uniform grid, then bisection (1) of the LLE-sign boundaries
-    inside ``cover`` (where the densities of the grid have mass: what R needs), then (2) of
-    every class boundary (LLE sign, motion, period) on the whole map: the critical values.
-    ``calls`` receives the kernel calls of each phase ("grid", "sign", "class"); with
-    ``classes=False`` phase (2) is skipped."""
+    """LLE map on [lo, hi] in phases, each a bisection repeated until no interval is left:
+
+    ``grid``       a uniform grid of ``quadrature.grid_points``;
+    ``windows``    every class change (LLE sign, motion, period) inside ``cover`` (where the
+                   densities of the grid have mass) down to ``quadrature.refine_tolerance``:
+                   narrow chaotic windows sit between such changes and a uniform grid misses
+                   them;
+    ``sign``       the LLE-sign boundaries inside ``cover`` down to ``quadrature.tolerance``
+                   (what the chaotic index needs);
+    ``class``      every class boundary of the whole map down to ``quadrature.tolerance``: the
+                   critical values (skipped with ``classes=False``).
+
+    ``calls`` receives the kernel calls of each phase."""
     parameter = spec["parameter"]
     thr = float(spec["threshold"])
     tol = float(spec["quadrature"]["tolerance"])
+    rtol = float(spec["quadrature"]["refine_tolerance"])
     x = np.linspace(lo, hi, int(spec["quadrature"]["grid_points"]))
     r = _evaluate(ex, study, parameter, x)
     m = sto.LLEMap(x, r["lle"], r["motion"], r["period"])
     calls["grid"] = len(x)
     if progress:
         progress(len(x))
-    phases = (
+
+    def inside(c: np.ndarray) -> np.ndarray:
+        return c[(c >= cover[0]) & (c <= cover[1])]
+
+    phases = [
+        ("windows", lambda mm: inside(sto.refine_candidates(mm, thr, max(rtol, tol)))),
         ("sign", lambda mm: _sign_candidates(mm, thr, tol, *cover)),
-        ("class", lambda mm: sto.refine_candidates(mm, thr, tol)),
-    )
-    for phase, candidates in phases if classes else phases[:1]:
+    ]
+    if classes:
+        phases.append(("class", lambda mm: sto.refine_candidates(mm, thr, tol)))
+    for phase, candidates in phases:
         calls[phase] = 0
         for _ in range(MAX_REFINE_ROUNDS):
             cand = candidates(m)

@@ -183,7 +183,12 @@ def test_spec_example_resolves(tmp_path):
         "r_tolerance": 1e-6,
         "means": None,
     }
-    assert sto["quadrature"] == {"grid_points": 201, "range": None, "tolerance": 1e-6}
+    assert sto["quadrature"] == {
+        "grid_points": 201,
+        "range": None,
+        "tolerance": 1e-6,
+        "refine_tolerance": 1e-4,
+    }
     assert study["points"] == [{"backlash": 0.9}, {"backlash": 1.9}]
     assert study["run"]["jobs"] == 2
 
