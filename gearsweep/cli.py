@@ -258,6 +258,14 @@ def info(store) -> None:
             f"{d['done']} done, {d['failed']} failed; {counts}; "
             f"compute {d['compute_s']:.1f} s"
         )
+    if "stochastic" in s:
+        t = s["stochastic"]
+        out.append(
+            f"stochastic {t['parameter']} ~ {t['distribution']}, method {t['method']}: "
+            f"{t['means']} means x {t['variances']} variances, N = {t['samples']}; "
+            f"{t['critical_values']} critical values; max R {t['max_chaotic_index']:.2f} %; "
+            f"{t['kernel_calls']} kernel calls"
+        )
     if s["points"]:
         out.append(f"points    {len(s['points'])} kept time histories")
     out.append("study file (resolved):")

@@ -383,6 +383,21 @@ def summary(path: str | Path) -> dict[str, Any]:
             "sweeps": {},
             "points": sorted(f["points"].keys(), key=int) if "points" in f else [],
         }
+        if "stochastic" in f:
+            g = f["stochastic"]
+            out["stochastic"] = {
+                "parameter": g.attrs["parameter"],
+                "distribution": g.attrs["distribution"],
+                "method": g.attrs["method"],
+                "means": int(g["mean"].shape[0]),
+                "variances": int(g["variance"].shape[0]),
+                "samples": int(g.attrs["samples"]),
+                "critical_values": int(g["critical_values"].shape[0]),
+                "kernel_calls": int(g.attrs.get("kernel_calls", 0)),
+                "max_chaotic_index": float(np.nanmax(g["chaotic_index"][()]))
+                if g["chaotic_index"].size
+                else float("nan"),
+            }
         if "sweep" in f:
             g = f["sweep"]
             codes = json.loads(MOTION_CODES_JSON)

@@ -207,6 +207,9 @@ def test_stochastic_run_table_plot(tmp_path):
     r = invoke("run", p, "--out", out, "-j", "1")
     assert r.exit_code == 0, r.output
     assert "critical values" in r.output and "σc² (monte_carlo)" in r.output
+    r = invoke("info", out)
+    assert r.exit_code == 0
+    assert "stochastic backlash ~ normal, method both: 1 means x 2 variances, N = 12" in r.output
     r = invoke("table", out)
     assert r.exit_code == 0
     assert "| mean μ (b) | variance σ² | σ | R % (monte_carlo) | R 95% CI |" in r.output
