@@ -316,13 +316,8 @@ class Sweep:
         return text
 
 
-def _chaotic_code(group: h5py.Group) -> int | None:
-    ds = group.get("motion")
-    if not isinstance(ds, h5py.Dataset):
-        return None
-    codes = attr_json(ds, "motion_codes")
-    if not isinstance(codes, dict):
-        return DEFAULT_CHAOTIC_CODE
+def code_named_chaotic(codes: dict) -> int | None:
+    """The code that a ``motion_codes`` mapping names "chaotic", or None."""
     for code, name in codes.items():
         if str(name).strip().lower() in ("chaotic", "chaos"):
             try:
@@ -330,6 +325,16 @@ def _chaotic_code(group: h5py.Group) -> int | None:
             except (TypeError, ValueError):
                 continue
     return None
+
+
+def _chaotic_code(group: h5py.Group) -> int | None:
+    ds = group.get("motion")
+    if not isinstance(ds, h5py.Dataset):
+        return None
+    codes = attr_json(ds, "motion_codes")
+    if not isinstance(codes, dict):
+        return DEFAULT_CHAOTIC_CODE
+    return code_named_chaotic(codes)
 
 
 def _model_name(store: h5py.File) -> str:

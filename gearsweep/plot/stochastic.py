@@ -44,6 +44,7 @@ from gearsweep.plot._common import (
     attr_str,
     chaos_layers,
     chaotic_spans,
+    code_named_chaotic,
     dot_size,
     finish,
     humanize,
@@ -209,14 +210,8 @@ def _float_attr(obj, name: str) -> float | None:
 
 def _chaotic_code(ds) -> int:
     codes = attr_json(ds, "motion_codes") if ds is not None else None
-    if isinstance(codes, dict):
-        for code, name in codes.items():
-            if str(name).strip().lower() in ("chaotic", "chaos"):
-                try:
-                    return int(code)
-                except (TypeError, ValueError):
-                    continue
-    return DEFAULT_CHAOTIC_CODE
+    code = code_named_chaotic(codes) if isinstance(codes, dict) else None
+    return DEFAULT_CHAOTIC_CODE if code is None else code
 
 
 @dataclass
