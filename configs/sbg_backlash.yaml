@@ -56,8 +56,7 @@ stochastic:
   variance: [0.0, 0.000144, 0.000361, 0.000625, 0.001024, 0.001764]
   samples: 300                          # N pairs per (μ, σ²), as in the seed
   seed: 20261215
-  method: both                          # Monte Carlo (the seed's) and quadrature (exact)
-  threshold: 0.0                        # LLE > 0 counts as chaotic
+  method: both                          # Monte Carlo (the seed's) and verified quadrature
   critical_variance:
     criterion: any_chaotic
     confidence: 0.95
@@ -69,3 +68,9 @@ stochastic:
     refine_tolerance: 1.0e-4            # bisection of class changes under the densities (finds
                                         # narrow chaotic windows between grid points)
     tolerance: 1.0e-6                   # bisection width of the critical backlash values
+    verification:                       # stratified draws per mean that check the map between
+      draws: 48                         # its points (a window of other motion inside one grid
+      rounds: 2                         # cell); disagreeing draws refine the map, the last
+      lle_tolerance: 0.005              # round corrects R, E, STD (control variate)
+# Chaos has one definition for the sweep, the figures and R: no period found and
+# LLE > analysis.classify.lle_zero_tolerance (0.002 by default).

@@ -2,4 +2,3 @@
 stochastic backlash) from YAML study files."""
 
 __version__ = "0.1.0"
-SCHEMA_VERSION = 1

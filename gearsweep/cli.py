@@ -4,7 +4,9 @@ Heavy modules (numba, h5py, matplotlib, joblib) are imported inside the commands
 ``gearsweep --help`` and ``gearsweep validate`` start fast and compile nothing.
 
 Exit codes: 0 done; 1 done but some points failed (recorded in the store); 2 bad command line
-or study file (nothing written); 130 interrupted (store left resumable).
+or study file (nothing written); 74 the store could not be written (full disk, I/O error; the
+partial store is kept for ``--resume``); 130 interrupted by SIGINT, 143 by SIGTERM (store left
+consistent and resumable).
 """
 
 from __future__ import annotations
@@ -14,9 +16,11 @@ import sys
 from pathlib import Path
 
 import click
+import numpy as np
 
 EXIT_FAILED_POINTS = 1
 EXIT_BAD_INPUT = 2
+EXIT_STORE_WRITE = 74
 EXIT_INTERRUPTED = 130
 
 
@@ -25,14 +29,22 @@ def _fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
     sys.exit(code)
 
 
-def _load(config: str, overrides: tuple[str, ...]) -> dict:
+def _load(config: str, overrides: tuple[str, ...]):
     from gearsweep.config import ConfigError, load_study
 
     try:
         return load_study(config, overrides)
     except ConfigError as exc:
         _fail(str(exc))
-        raise AssertionError from None  # unreachable
+
+
+def _open(store: str):
+    from gearsweep.store import StoreError, open_store
+
+    try:
+        return open_store(store)
+    except StoreError as exc:
+        _fail(str(exc))
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -41,19 +53,35 @@ def main() -> None:
     """gearsweep: batch studies of nonlinear gear dynamics from YAML study files."""
 
 
+def entry() -> None:
+    """Console entry point: Ctrl-C before a run has started exits 130, not 1 ("Aborted!")."""
+    try:
+        code = main.main(standalone_mode=False)
+    except (click.exceptions.Abort, KeyboardInterrupt):
+        click.echo("interrupted", err=True)
+        sys.exit(EXIT_INTERRUPTED)
+    except click.ClickException as exc:
+        exc.show()
+        sys.exit(exc.exit_code)
+    sys.exit(code if isinstance(code, int) else 0)
+
+
+# ------------------------------------------------------------------------------ run
+
+
 @main.command()
-@click.argument("config", type=click.Path(dir_okay=False))
+@click.argument("config", type=click.Path(dir_okay=True))
 @click.option(
     "--out",
     "out",
-    type=click.Path(dir_okay=False),
+    type=click.Path(),
     default=None,
     help="Store path (default: results/<study>.h5).",
 )
 @click.option(
     "-j",
     "--jobs",
-    type=click.IntRange(min=1),
+    type=click.IntRange(min=1, max=4096),
     default=None,
     help="Worker processes (default: run.jobs, else all cores).",
 )
@@ -72,15 +100,15 @@ def main() -> None:
     help="Override a study-file value (repeatable), e.g. --set solver.periods=100.",
 )
 @click.option("--resume", is_flag=True, help="Continue an interrupted run of the same study.")
-@click.option("--overwrite", is_flag=True, help="Replace an existing store.")
+@click.option("--overwrite", is_flag=True, help="Replace an existing (or partial) store.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar, no summary.")
 def run(config, out, jobs, backend, scheduler, overrides, resume, overwrite, quiet) -> None:
     """Run the study CONFIG and write its HDF5 store."""
-    from gearsweep.runner import RunError, run_study
-    from gearsweep.store import StoreError
-
     study = _load(config, overrides)
-    out_path = Path(out) if out else Path("results") / f"{study['study']}.h5"
+    from gearsweep.runner import RunError, run_study
+    from gearsweep.store import StoreError, StoreWriteError
+
+    out_path = Path(out) if out else Path("results") / f"{study.study}.h5"
     command = shlex.join(["gearsweep", *sys.argv[1:]]) if sys.argv else "gearsweep run"
     try:
         report = run_study(
@@ -90,92 +118,88 @@ def run(config, out, jobs, backend, scheduler, overrides, resume, overwrite, qui
             backend=backend,
             scheduler=scheduler,
             resume=resume,
-            overwrite=overwrite or resume,
+            overwrite=overwrite,
             quiet=quiet,
             command=command,
         )
+    except StoreWriteError as exc:
+        _fail(
+            f"{exc}; the partial store is kept: free some space and rerun with --resume",
+            EXIT_STORE_WRITE,
+        )
     except (RunError, StoreError) as exc:
         _fail(str(exc))
-        return
     if report.interrupted:
         click.echo(
             f"interrupted after {report.elapsed_s:.1f} s; partial store {report.store} "
             "(continue with --resume)",
             err=True,
         )
-        sys.exit(EXIT_INTERRUPTED)
+        sys.exit(report.exit_code)
+    if report.note:
+        click.echo(report.note, err=True)
     if not quiet:
         click.echo(_run_summary(study, report))
-        if report.stochastic is not None:
-            click.echo("\n" + _stochastic_summary(report.store))
     if report.n_failed:
         click.echo(
-            f"{report.n_failed} point(s) failed; their status and message are in {report.store}",
+            f"{report.n_failed} point(s) or draw(s) failed; their status and message "
+            f"are in {report.store} (gearsweep info)",
             err=True,
         )
-        sys.exit(EXIT_FAILED_POINTS)
+    sys.exit(report.exit_code)
 
 
-def _run_summary(study: dict, report) -> str:
-    from gearsweep.analysis.classify import intervals, motion_label
+def _line_summary(line) -> list[str]:
+    from gearsweep.tables import interval_table
+
+    rows = interval_table([line]).rows
+    out = [
+        f"\n{line.name} sweep of {line.parameter}: {len(rows)} interval(s) of motion",
+        f"  {'from':>10} {'to':>10}  {'motion':<16} {'points':>6}  {'LLE range':>20}",
+    ]
+    shown = rows if len(rows) <= 40 else rows[:20] + [None] + rows[-19:]
+    for r in shown:
+        if r is None:
+            out.append(f"  ... {len(rows) - 39} more in `gearsweep table`")
+            continue
+        rng = f"[{r[5]}, {r[6]}]"
+        out.append(f"  {r[1]:>10} {r[2]:>10}  {r[3]:<16} {r[4]:>6}  {rng:>20}")
+    return out
+
+
+def _run_summary(study, report) -> str:
+    from gearsweep.tables import critical_variance_table, stochastic_table
 
     lines = [
-        f"{study['study']}: {report.n_points} point(s) in {report.elapsed_s:.1f} s "
-        f"-> {report.store}"
+        f"{study.study}: {report.n_points} point(s) in {report.elapsed_s:.1f} s -> {report.store}"
     ]
-    parameter = study["sweep"]["parameter"] if study.get("sweep") else None
-    for direction, d in report.lines.items():
-        runs = intervals(d["values"], d["motion"], d["period"])
-        lines.append(f"\n{direction} sweep of {parameter}: {len(runs)} interval(s) of motion")
-        lines.append(f"  {'from':>10} {'to':>10}  {'motion':<16} {'points':>6}  {'LLE range':>20}")
-        lle = d["lyapunov"][:, 0] if d["lyapunov"].shape[1] else None
-        order = sorted(range(len(d["values"])), key=lambda i: d["values"][i])
-        pos = 0
-        shown = runs if len(runs) <= 40 else runs[:20] + [None] + runs[-19:]
-        positions = []
-        for r in runs:
-            positions.append(order[pos : pos + r["points"]])
-            pos += r["points"]
-        for r, idx in zip(runs, positions, strict=True):
-            if r not in shown:
-                continue
-            rng = ""
-            if lle is not None:
-                vals = lle[idx]
-                rng = f"[{vals.min():+.4f}, {vals.max():+.4f}]"
-            lines.append(
-                f"  {r['start']:>10.5g} {r['stop']:>10.5g}  "
-                f"{motion_label(r['motion'], r['period']):<16} {r['points']:>6}  "
-                f"{rng:>20}"
-            )
-        if len(runs) > 40:
-            lines.append(f"  ... {len(runs) - 39} more in `gearsweep table {report.store}`")
+    with _open(report.store) as r:
+        for line in r.lines():
+            lines += _line_summary(line)
+        sto = r.stochastic()
+    if sto is None:
+        return "\n".join(lines)
+    values = sto.critical_values
+    cv = ", ".join(f"{v:.6f}" for v in values[:12]) or "none found"
+    if values.size > 12:
+        cv += f", ... ({values.size} in all; `gearsweep table` lists them)"
+    lines.append(
+        f"\nstochastic `{sto.parameter}` ({sto.distribution}, method {sto.method}): "
+        f"critical values {cv}"
+    )
+    for table in (critical_variance_table(sto), stochastic_table(sto)):
+        width = max(len(h) for h in table.header) + 1
+        lines.append("  " + " ".join(f"{h:>{width}}" for h in table.header))
+        lines.extend("  " + " ".join(f"{c:>{width}}" for c in r) for r in table.rows[:60])
+    lines.extend(f"note: {n}" for n in sto.notes)
     return "\n".join(lines)
 
 
-def _stochastic_summary(store) -> str:
-    from gearsweep.store import open_store
-    from gearsweep.tables import critical_rows, stochastic_rows
-
-    with open_store(store) as f:
-        g = f["stochastic"]
-        values = g["critical_values"][()]
-        cv = ", ".join(f"{v:.6f}" for v in values[:12]) or "none found"
-        if values.size > 12:
-            cv += f", ... ({values.size} in all; `gearsweep table` lists them)"
-        lines = [
-            f"stochastic `{g.attrs['parameter']}` ({g.attrs['distribution']}, "
-            f"method {g.attrs['method']}): critical values {cv}"
-        ]
-        for header, rows in (critical_rows(f), stochastic_rows(f)):
-            width = max(len(h) for h in header) + 1
-            lines.append("  " + " ".join(f"{h:>{width}}" for h in header))
-            lines.extend("  " + " ".join(f"{c:>{width}}" for c in r) for r in rows[:60])
-    return "\n".join(lines)
+# ------------------------------------------------------------------------------ validate
 
 
 @main.command()
-@click.argument("config", type=click.Path(dir_okay=False))
+@click.argument("config", type=click.Path(dir_okay=True))
 @click.option(
     "--set",
     "overrides",
@@ -190,8 +214,11 @@ def validate(config, overrides) -> None:
     click.echo(dump_study(_load(config, overrides)), nl=False)
 
 
+# ------------------------------------------------------------------------------ plot
+
+
 @main.command()
-@click.argument("stores", nargs=-1, type=click.Path(dir_okay=False))
+@click.argument("stores", nargs=-1, type=click.Path())
 @click.option(
     "--format", "fmt", type=click.Choice(["png", "pdf", "svg"]), default="png", show_default=True
 )
@@ -205,7 +232,6 @@ def validate(config, overrides) -> None:
 def plot(stores, fmt, kinds, out_dir) -> None:
     """Render the figures of each STORE (default: the newest store in results/)."""
     from gearsweep.plot import KINDS, render
-    from gearsweep.store import StoreError, open_store
 
     for kind in kinds:
         if kind not in KINDS:
@@ -217,60 +243,109 @@ def plot(stores, fmt, kinds, out_dir) -> None:
             _fail("no store given and none in results/; run `gearsweep run CONFIG` first")
         paths = [found[-1]]
     for path in paths:
-        try:
-            open_store(path).close()
-        except StoreError as exc:
-            _fail(str(exc))
-        written = render(path, out_dir=out_dir, fmt=fmt, kinds=list(kinds) or None)
+        with _open(path) as reader:
+            written = render(reader, out_dir=out_dir, fmt=fmt, kinds=list(kinds) or None)
         if not written:
             click.echo(f"{path}: no figure fits this store")
         for w in written:
             click.echo(str(w))
 
 
-@main.command()
-@click.argument("store", type=click.Path(dir_okay=False))
-def info(store) -> None:
-    """What STORE holds: study, model, parameters, sweeps, status counts, timings, versions."""
-    from gearsweep.store import StoreError, summary
+# ------------------------------------------------------------------------------ info
 
-    try:
-        s = summary(store)
-    except StoreError as exc:
-        _fail(str(exc))
-        return
+
+def _info_lines(reader) -> list[str]:
+    h = reader.header()
+    state = "complete" if h.complete else "INCOMPLETE"
+    if h.partial:
+        state += (
+            " (an interrupted or running run; continue it with `gearsweep run CONFIG "
+            f"--out {str(h.path).removesuffix('.partial')} --resume`)"
+        )
     out = [
-        f"store     {s['store']}",
-        f"study     {s['study']}  (model {s['model']})",
-        f"created   {s['created']}  elapsed {s['elapsed_s']:.1f} s  "
-        f"{'complete' if s['complete'] else 'INCOMPLETE'}",
-        f"command   {s['command']}",
-        f"version   gearsweep {s['gearsweep_version']}, schema {s['schema_version']}; "
-        + ", ".join(f"{k} {v}" for k, v in s["versions"].items()),
+        f"store     {h.path}",
+        f"study     {h.study}  (model {h.model}: {h.model_title})",
+        f"created   {h.created}  elapsed {h.elapsed_s:.1f} s  {state}",
+        f"command   {h.command}",
+        f"version   gearsweep {h.gearsweep_version}, schema {h.schema_version}; "
+        + ", ".join(f"{k} {v}" for k, v in h.versions.items()),
+        f"workers   {h.jobs_used} used of {h.jobs} ({h.backend}); resumed {h.resumes} time(s)",
     ]
-    if s["derived"]:
-        out.append("derived   " + ", ".join(f"{k} = {v:.6g}" for k, v in s["derived"].items()))
-    for direction, d in s["sweeps"].items():
-        counts = ", ".join(f"{k} {v}" for k, v in d["motion_counts"].items())
-        rng = f"[{d['range'][0]:g}, {d['range'][1]:g}]" if d["range"] else "[]"
+    if h.derived_params:
+        out.append("derived   " + ", ".join(f"{k} = {v:.6g}" for k, v in h.derived_params.items()))
+    for line in reader.lines():
+        out.append(_info_line(line))
+    points = reader.points()
+    if points:
+        failed = sum(1 for p in points if p.done and p.status != 0)
+        done = sum(1 for p in points if p.done)
+        out.append(f"points    {len(points)} kept time histories, {done} done, {failed} failed")
+    sto = reader.stochastic()
+    if sto is not None:
+        out += _info_stochastic(sto)
+    elif h.partial and h.journal_records:
+        out.append(f"stochastic in progress: {h.journal_records} finished task(s) journaled")
+    return out
+
+
+def _info_line(line) -> str:
+    from gearsweep.analysis.classify import MOTION_NAMES
+
+    done = line.done
+    codes = line.motion[done]
+    counts = ", ".join(
+        f"{MOTION_NAMES.get(int(c), c)} {int((codes == c).sum())}"
+        for c in sorted(set(codes.tolist()))
+    )
+    rng = f"[{line.values.min():g}, {line.values.max():g}]" if line.n else "[]"
+    pending = line.n - int(done.sum())
+    return (
+        f"sweep     {line.name}: {line.parameter} in {rng}, {line.n} points, "
+        f"{int(done.sum())} done, {int(line.failed.sum())} failed"
+        + (f", {pending} not computed" if pending else "")
+        + f"; {counts}; compute {float(line.compute_s[done].sum()):.1f} s"
+    )
+
+
+def _info_stochastic(sto) -> list[str]:
+    out = [
+        f"stochastic {sto.parameter} ~ {sto.distribution}, method {sto.method}: "
+        f"{sto.mean.size} means x {sto.variance.size} variances, N = {sto.samples}; "
+        f"{sto.critical_values.size} critical values; {sto.kernel_calls} kernel calls"
+    ]
+    mc, q = sto.monte_carlo, sto.quadrature
+    if mc is not None:
+        total = mc.sample_status.size
         out.append(
-            f"sweep     {direction}: {d['parameter']} in {rng}, {d['n']} points, "
-            f"{d['done']} done, {d['failed']} failed; {counts}; "
-            f"compute {d['compute_s']:.1f} s"
+            f"  Monte Carlo: max R {np.nanmax(mc.chaotic_index):.2f} %; {mc.n_failed} of "
+            f"{total} draws failed or out of range (valid draws per cell "
+            f"{int(mc.n_valid.min())}–{int(mc.n_valid.max())} of {sto.samples})"
         )
-    if "stochastic" in s:
-        t = s["stochastic"]
+    if q is not None:
         out.append(
-            f"stochastic {t['parameter']} ~ {t['distribution']}, method {t['method']}: "
-            f"{t['means']} means x {t['variances']} variances, N = {t['samples']}; "
-            f"{t['critical_values']} critical values; max R {t['max_chaotic_index']:.2f} %; "
-            f"{t['kernel_calls']} kernel calls"
+            f"  quadrature: max R {np.nanmax(q.chaotic_index):.2f} %; "
+            f"{int(q.disagreements.sum())} verification draws disagreed with the map "
+            f"({q.verification_values.size} drawn); probability outside the map up to "
+            f"{np.nanmax(q.uncovered_mass):.2g}, outside the valid range up to "
+            f"{np.nanmax(q.invalid_mass):.2g}"
         )
-    if s["points"]:
-        out.append(f"points    {len(s['points'])} kept time histories")
-    out.append("study file (resolved):")
-    out.extend("  " + line for line in s["config_yaml"].splitlines())
+    out.extend(f"  note: {n}" for n in sto.notes)
+    return out
+
+
+@main.command()
+@click.argument("store", type=click.Path())
+def info(store) -> None:
+    """What STORE holds: study, model, parameters, sweeps, status counts, timings, versions.
+    A store whose run was interrupted is described from its .partial file."""
+    with _open(store) as reader:
+        out = _info_lines(reader)
+        out.append("study file (resolved):")
+        out.extend("  " + line for line in reader.header().config_yaml.splitlines())
     click.echo("\n".join(out))
+
+
+# ------------------------------------------------------------------------------ models
 
 
 @main.command()
@@ -287,7 +362,6 @@ def models(name) -> None:
         m = get_model(name)
     except KeyError:
         _fail(f"unknown model {name!r}; registered models: {', '.join(model_names())}")
-        return
     click.echo(f"{m.name}: {m.title}")
     click.echo(f"state: {', '.join(m.state_names)}; observables: {', '.join(m.observables)}\n")
     for p in m.parameters:
@@ -297,39 +371,45 @@ def models(name) -> None:
         click.echo(f"    source: {p.source}")
 
 
-@main.command()
-@click.argument("store", type=click.Path(dir_okay=False))
-@click.option("--csv", "as_csv", is_flag=True, help="Comma-separated values instead of Markdown.")
-def table(store, as_csv) -> None:
-    """The study's result tables: per mean, the chaotic index vs variance (seed 000 §3), the
-    critical variances; the intervals of motion along each sweep line."""
-    from gearsweep.store import StoreError, open_store
-    from gearsweep.tables import (
-        critical_rows,
-        critical_value_rows,
-        format_table,
-        interval_rows,
-        stochastic_rows,
-    )
+# ------------------------------------------------------------------------------ table
 
-    try:
-        f = open_store(store)
-    except StoreError as exc:
-        _fail(str(exc))
-        return
-    blocks = []
-    with f:
-        if "stochastic" in f:
-            blocks.append(stochastic_rows(f))
-            blocks.append(critical_rows(f))
-            blocks.append(critical_value_rows(f))
-        if "sweep" in f:
-            blocks.append(interval_rows(f))
-    if not blocks:
-        click.echo(f"{store}: no tables in this store")
-        return
-    click.echo("\n".join(format_table(h, r, as_csv) for h, r in blocks), nl=False)
+
+TABLE_NAMES = ("stochastic", "critical_variance", "critical_values", "intervals")
+
+
+@main.command()
+@click.argument("store", type=click.Path())
+@click.option(
+    "--which",
+    "which",
+    multiple=True,
+    type=click.Choice(TABLE_NAMES),
+    help="Table(s) to print (repeatable; default: every table of the store).",
+)
+@click.option(
+    "--csv",
+    "as_csv",
+    is_flag=True,
+    help="Comma-separated values (one table: choose it with --which).",
+)
+def table(store, which, as_csv) -> None:
+    """The study's result tables: per mean, the chaotic index vs variance (seed 000 §3), the
+    critical variances and values; the intervals of motion along each sweep line."""
+    from gearsweep.tables import format_table, store_tables
+
+    with _open(store) as reader:
+        tables = store_tables(reader.lines(), reader.stochastic())
+    if which:
+        tables = [t for t in tables if t.name in which]
+    if not tables:
+        _fail(f"{store}: no {' or '.join(which) + ' ' if which else ''}table in this store")
+    if as_csv and len(tables) > 1:
+        _fail(
+            f"--csv writes one table and this store has {len(tables)}: choose one with "
+            f"--which ({', '.join(t.name for t in tables)})"
+        )
+    click.echo("\n".join(format_table(t, as_csv) for t in tables), nl=False)
 
 
 if __name__ == "__main__":  # pragma: no cover
-    main()
+    entry()

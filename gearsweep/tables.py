@@ -1,106 +1,50 @@
-"""Result tables of a store (``gearsweep table``): rows of strings, read from an open store."""
+"""Result tables of a store (``gearsweep table``): typed records in, rows of strings out.
+
+Each table is a :class:`Table` (name, title, header, rows). Intervals are two columns (low,
+high), so that CSV needs no quoting. Rows of a partial store that are not computed yet are
+shown as such, never as failed.
+"""
 
 from __future__ import annotations
 
 import csv
 import io
+from dataclasses import dataclass
 
-import h5py
 import numpy as np
 
 from gearsweep.analysis.classify import intervals, motion_label
+from gearsweep.records import StochasticRecord
+from gearsweep.store import LineData
+
+#: motion code of rows not computed yet (partial stores), for the intervals table only
+PENDING = -1
+
+METHOD_NAMES = {"monte_carlo": "Monte Carlo", "quadrature": "quadrature"}
 
 
-def _num(x: float, fmt: str) -> str:
+@dataclass
+class Table:
+    name: str
+    title: str
+    header: list[str]
+    rows: list[list[str]]
+
+
+def num(x: float, fmt: str) -> str:
+    """A number in ``fmt``, or ``n/a`` when not finite."""
     return "n/a" if not np.isfinite(x) else format(x, fmt)
 
 
-def stochastic_rows(f: h5py.File) -> tuple[list[str], list[list[str]]]:
-    """Seed-000-style table: per (mean, variance) R %, its interval, E[LLE], STD[LLE]; with
-    both methods also the quadrature's R, E and STD."""
-    g = f["stochastic"]
-    p = g.attrs["parameter_label"]
-    primary = g.attrs["primary_method"]
-    header = [f"mean μ ({p})", "variance σ²", "σ", f"R % ({primary})"]
-    has_ci = "chaotic_index_ci" in g
-    if has_ci:
-        header.append(f"R {100 * g.attrs['confidence']:.0f}% CI")
-    header += ["E[LLE]", "STD[LLE]"]
-    quad = "quadrature" in g and isinstance(g["quadrature"], h5py.Group)
-    if quad:
-        header += ["R % (quadrature)", "E[LLE] (quad)", "STD[LLE] (quad)"]
-    rows = []
-    means, variances = g["mean"][()], g["variance"][()]
-    R, E, S = g["chaotic_index"][()], g["lle_mean"][()], g["lle_std"][()]
-    ci = g["chaotic_index_ci"][()] if has_ci else None
-    for i, mu in enumerate(means):
-        for j, var in enumerate(variances):
-            row = [f"{mu:.6g}", f"{var:.6g}", f"{np.sqrt(var):.4g}", _num(R[i, j], ".2f")]
-            if has_ci:
-                row.append(f"[{ci[i, j, 0]:.2f}, {ci[i, j, 1]:.2f}]")
-            row += [_num(E[i, j], ".4f"), _num(S[i, j], ".4f")]
-            if quad:
-                q = g["quadrature"]
-                row += [
-                    _num(q["chaotic_index"][i, j], ".4f"),
-                    _num(q["lle_mean"][i, j], ".4f"),
-                    _num(q["lle_std"][i, j], ".4f"),
-                ]
-            rows.append(row)
-    return header, rows
+def _label(motion: int, period: int) -> str:
+    return "not computed" if motion == PENDING else motion_label(motion, period)
 
 
-def critical_rows(f: h5py.File) -> tuple[list[str], list[list[str]]]:
-    """Critical variance σc² (and σc) per mean of the grid, for each method."""
-    g = f["stochastic"]
-    p = g.attrs["parameter_label"]
-    primary = g.attrs["primary_method"]
-    cols = [(primary, g["critical_variance"][()])]
-    if "quadrature" in g and isinstance(g["quadrature"], h5py.Group):
-        cols.append(("quadrature", g["quadrature/critical_variance"][()]))
-    header = [f"mean μ ({p})"]
-    for name, _ in cols:
-        header += [f"σc² ({name})", f"σc ({name})"]
-    rows = []
-    for i, mu in enumerate(g["mean"][()]):
-        row = [f"{mu:.6g}"]
-        for _, v in cols:
-            row += [_num(v[i], ".6g"), _num(np.sqrt(v[i]), ".5g")]
-        rows.append(row)
-    return header, rows
-
-
-def critical_value_rows(f: h5py.File) -> tuple[list[str], list[list[str]]]:
-    """The critical parameter values (boundaries of LLE sign or motion class) with the class
-    on either side, from the quadrature's LLE map."""
-    from gearsweep.analysis.classify import motion_label
-
-    g = f["stochastic"]
-    p = g.attrs["parameter_label"]
-    x, lle = g["map/values"][()], g["map/lle"][()]
-    motion, period = g["map/motion"][()], g["map/period"][()]
-    header = [f"critical value ({p})", "below", "LLE below", "above", "LLE above"]
-    rows = []
-    for c in g["critical_values"][()]:
-        i = int(np.searchsorted(x, c))
-        i = min(max(i, 1), len(x) - 1)
-        rows.append(
-            [
-                f"{c:.6f}",
-                motion_label(motion[i - 1], period[i - 1]),
-                _num(lle[i - 1], ".4f"),
-                motion_label(motion[i], period[i]),
-                _num(lle[i], ".4f"),
-            ]
-        )
-    return header, rows
-
-
-def interval_rows(f: h5py.File) -> tuple[list[str], list[list[str]]]:
-    """Intervals of equal motion class along each sweep line."""
-    parameter = f["sweep"].attrs["parameter"]
+def interval_table(lines: list[LineData]) -> Table:
+    """Intervals of equal motion class along each sweep line (sorted by parameter value)."""
+    parameter = lines[0].parameter
     header = [
-        "direction",
+        "line",
         f"{parameter} from",
         f"{parameter} to",
         "motion",
@@ -109,40 +53,144 @@ def interval_rows(f: h5py.File) -> tuple[list[str], list[list[str]]]:
         "LLE max",
     ]
     rows = []
-    for direction in f["sweep"]:
-        d = f["sweep"][direction]
-        values, motion, period = d["values"][()], d["motion"][()], d["period"][()]
-        lle = d["lyapunov"][()]
-        order = np.argsort(values, kind="stable")
+    for line in lines:
+        motion = np.where(line.done, line.motion, PENDING)
+        order = line.order
         pos = 0
-        for r in intervals(values, motion, period):
-            idx = order[pos : pos + r["points"]]
-            pos += r["points"]
-            lo = hi = float("nan")
-            if lle.shape[1] and np.any(np.isfinite(lle[idx, 0])):
-                lo, hi = float(np.nanmin(lle[idx, 0])), float(np.nanmax(lle[idx, 0]))
+        lle = line.lle
+        for run in intervals(line.values, motion, line.period):
+            idx = order[pos : pos + run["points"]]
+            pos += run["points"]
+            finite = lle[idx][np.isfinite(lle[idx])]
+            lo, hi = (finite.min(), finite.max()) if finite.size else (np.nan, np.nan)
             rows.append(
                 [
-                    direction,
-                    f"{r['start']:.6g}",
-                    f"{r['stop']:.6g}",
-                    motion_label(r["motion"], r["period"]),
-                    str(r["points"]),
-                    _num(lo, ".5f"),
-                    _num(hi, ".5f"),
+                    line.name,
+                    f"{run['start']:.6g}",
+                    f"{run['stop']:.6g}",
+                    _label(run["motion"], run["period"]),
+                    str(run["points"]),
+                    num(lo, ".5f"),
+                    num(hi, ".5f"),
                 ]
             )
-    return header, rows
+    return Table("intervals", "Intervals of motion along each sweep line", header, rows)
 
 
-def format_table(header: list[str], rows: list[list[str]], as_csv: bool = False) -> str:
-    """Markdown (default) or CSV text of one table, ending with a newline."""
+def _method_columns(sto: StochasticRecord) -> list[tuple[str, object]]:
+    return [
+        (METHOD_NAMES[name], rec)
+        for name, rec in (("monte_carlo", sto.monte_carlo), ("quadrature", sto.quadrature))
+        if rec is not None
+    ]
+
+
+def stochastic_table(sto: StochasticRecord) -> Table:
+    """Seed-000-style table: per (mean, variance) R %, E[LLE], STD[LLE] with their intervals,
+    for each method (Monte Carlo also with its valid draws)."""
+    p = sto.parameter_symbol
+    conf = f"{100 * sto.confidence:.0f}%"
+    header = [f"mean μ ({p})", "variance σ²", "σ"]
+    methods = _method_columns(sto)
+    for name, _ in methods:
+        short = "MC" if name == "Monte Carlo" else "quad"
+        header += [
+            f"R % ({short})",
+            f"R {conf} low",
+            f"R {conf} high",
+            f"E[LLE] ({short})",
+            f"STD[LLE] ({short})",
+        ]
+        if name == "Monte Carlo":
+            header.append("valid draws")
+    rows = []
+    for i, mu in enumerate(sto.mean):
+        for j, var in enumerate(sto.variance):
+            row = [f"{mu:.6g}", f"{var:.6g}", f"{np.sqrt(var):.4g}"]
+            for name, rec in methods:
+                ci = rec.chaotic_index_ci[i, j]
+                row += [
+                    num(rec.chaotic_index[i, j], ".2f"),
+                    num(ci[0], ".2f"),
+                    num(ci[1], ".2f"),
+                    num(rec.lle_mean[i, j], ".4f"),
+                    num(rec.lle_std[i, j], ".4f"),
+                ]
+                if name == "Monte Carlo":
+                    row.append(f"{rec.n_valid[i, j]}/{sto.samples}")
+            rows.append(row)
+    return Table(
+        "stochastic", "Chaotic index and LLE statistics per mean and variance", header, rows
+    )
+
+
+def critical_variance_table(sto: StochasticRecord) -> Table:
+    """σc² (and σc) per mean of the grid, for each method."""
+    header = [f"mean μ ({sto.parameter_symbol})"]
+    methods = _method_columns(sto)
+    for name, _ in methods:
+        header += [f"σc² ({name})", f"σc ({name})"]
+    rows = []
+    for i, mu in enumerate(sto.mean):
+        row = [f"{mu:.6g}"]
+        for _, rec in methods:
+            v = rec.critical_variance[i]
+            row += [num(v, ".6g"), num(np.sqrt(v), ".5g")]
+        rows.append(row)
+    return Table("critical_variance", f"Critical variance per mean ({sto.criterion})", header, rows)
+
+
+def critical_values_table(sto: StochasticRecord) -> Table:
+    """The critical parameter values (boundaries of the motion classes) with the class on
+    either side, from the LLE map."""
+    m = sto.lle_map
+    header = [
+        f"critical value ({sto.parameter_symbol})",
+        "below",
+        "LLE below",
+        "above",
+        "LLE above",
+    ]
+    rows = []
+    for c in sto.critical_values:
+        i = min(max(int(np.searchsorted(m.values, c)), 1), len(m.values) - 1)
+        rows.append(
+            [
+                f"{c:.6f}",
+                motion_label(m.motion[i - 1], m.period[i - 1]),
+                num(m.lle[i - 1], ".4f"),
+                motion_label(m.motion[i], m.period[i]),
+                num(m.lle[i], ".4f"),
+            ]
+        )
+    return Table(
+        "critical_values", "Critical values (boundaries of the stable intervals)", header, rows
+    )
+
+
+def store_tables(lines: list[LineData], sto: StochasticRecord | None) -> list[Table]:
+    """Every table that fits a store, in display order."""
+    tables = []
+    if sto is not None:
+        tables += [stochastic_table(sto), critical_variance_table(sto), critical_values_table(sto)]
+    if lines:
+        tables.append(interval_table(lines))
+    return tables
+
+
+def format_table(table: Table, as_csv: bool = False) -> str:
+    """Markdown (with the title as a heading) or CSV text of one table, ending with a newline."""
     if as_csv:
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
-        w.writerow(header)
-        w.writerows(rows)
+        w.writerow(table.header)
+        w.writerows(table.rows)
         return buf.getvalue()
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    lines = [
+        f"### {table.title}",
+        "",
+        "| " + " | ".join(table.header) + " |",
+        "|" + "|".join("---" for _ in table.header) + "|",
+    ]
+    lines += ["| " + " | ".join(r) + " |" for r in table.rows]
     return "\n".join(lines) + "\n"

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
+import pickle
 import textwrap
 from pathlib import Path
 
@@ -11,13 +13,27 @@ import pytest
 import yaml
 
 from gearsweep.config import (
+    Analysis,
+    Classify,
     ConfigError,
+    CriticalVariance,
+    Grid,
+    Lyapunov,
+    Params,
+    Poincare,
+    Quadrature,
+    Run,
+    Solver,
+    Study,
+    Sweep,
+    Verification,
     dump_study,
-    grid_values,
     load_study,
     resolve_study,
-    sweep_values,
+    resources,
+    study_file_reference,
 )
+from gearsweep.config import docs as config_docs
 
 MINIMAL = """\
 study: tiny
@@ -97,47 +113,125 @@ def error_of(tmp_path: Path, text: str, overrides: tuple[str, ...] = ()) -> str:
 # --------------------------------------------------------------------------------------------
 # Valid studies
 
+TOP_KEYS = ["study", "model", "solver", "analysis", "sweep", "stochastic", "points", "run"]
+
+# Every key given, none at its default: the dump must carry all of them back.
+FULL = """\
+study: full-1.0
+model:
+  name: sbg_mesh
+  params:
+    zeta: 0.07
+    pressure_angle_deg: 20
+    spiral_angle_deg: 35
+    stiffness_harmonics: [[0.2, 0.0], [0.05, 1.5]]
+    force_mean: 0.4
+    force_harmonics: [[2.0, 0.1]]
+    error_harmonics: [[0.01, 0.0]]
+    omega: 1.1
+    omega_force: 2.2
+    backlash: 1.0
+solver:
+  method: rk4
+  steps_per_period: 128
+  transient_periods: 10
+  periods: 20
+  initial_state: [1.5, -0.25]
+  locate_switching: false
+  max_switches_per_step: 16
+analysis:
+  poincare: {observables: [mesh_velocity, mesh_displacement], max_points: 50}
+  lyapunov: {exponents: 2}
+  rms: false
+  classify: {period_tolerance: 1.0e-5, max_period: 16, lle_zero_tolerance: 0.01}
+sweep:
+  parameter: solver.periods
+  values: {start: 100, stop: 400, num: 4}
+  direction: both
+stochastic:
+  parameter: force_mean
+  distribution: uniform
+  mean: {start: 0.2, stop: 0.6, num: 3}
+  variance: [0.0, 1e-4]
+  samples: 20
+  seed: 7
+  method: both
+  critical_variance:
+    criterion: any_chaotic
+    confidence: 0.9
+    r_tolerance: 1.0e-3
+    means: [0.3, 0.5]
+  quadrature:
+    grid_points: 51
+    range: [0.0, 1.0]
+    tolerance: 1.0e-5
+    refine_tolerance: 1.0e-3
+    verification: {draws: 12, rounds: 3, lle_tolerance: 0.01}
+points:
+  - {backlash: 0.5}
+  - {}
+run:
+  jobs: 3
+  backend: dask
+  scheduler: 'yes'
+  batch_size: 10
+"""
+
 
 def test_minimal_study_gets_every_default(tmp_path):
     study = load_study(write(tmp_path, MINIMAL))
-    assert list(study) == [
-        "study",
-        "model",
-        "solver",
-        "analysis",
-        "sweep",
-        "stochastic",
-        "points",
-        "run",
-    ]
-    assert study["study"] == "tiny"
-    params = study["model"]["params"]
+    assert isinstance(study, Study)
+    assert [f.name for f in dataclasses.fields(Study) if f.compare] == TOP_KEYS
+    assert study.study == "tiny"
+    params = study.model.params
+    assert study.model.name == "sbg_mesh"
     assert params["backlash"] == 0.9
     assert params["zeta"] == 0.05
     assert params["d3"] is None
-    assert params["stiffness_harmonics"] == [[0.2, 0.0]]
-    assert study["solver"] == {
-        "method": "rk4",
-        "steps_per_period": 256,
-        "transient_periods": 500,
-        "periods": 2000,
-        "initial_state": None,
-        "locate_switching": True,
-        "max_switches_per_step": 64,
-    }
-    assert study["analysis"]["poincare"] == {
-        "observables": ["mesh_displacement"],
-        "max_points": 200,
-    }
-    assert study["analysis"]["lyapunov"] == {"exponents": 1}
-    assert study["analysis"]["rms"] is True
-    assert study["analysis"]["classify"] == {
-        "period_tolerance": 1e-6,
-        "max_period": 32,
-        "lle_zero_tolerance": 0.002,
-    }
-    assert study["sweep"] is None and study["stochastic"] is None and study["points"] is None
-    assert study["run"] == {"jobs": None, "backend": "loky", "scheduler": None, "batch_size": None}
+    assert params["stiffness_harmonics"] == ((0.2, 0.0),)
+    assert params.as_dict()["stiffness_harmonics"] == [[0.2, 0.0]]
+    assert study.solver == Solver(
+        method="rk4",
+        steps_per_period=256,
+        transient_periods=500,
+        periods=2000,
+        initial_state=None,
+        locate_switching=True,
+        max_switches_per_step=64,
+    )
+    assert study.analysis.poincare == Poincare(observables=("mesh_displacement",), max_points=200)
+    assert study.analysis.lyapunov == Lyapunov(exponents=1)
+    assert study.analysis.rms is True
+    assert study.analysis.classify == Classify(
+        period_tolerance=1e-6, max_period=32, lle_zero_tolerance=0.002
+    )
+    assert study.sweep is None and study.stochastic is None and study.points is None
+    assert study.run == Run(jobs=None, backend="loky", scheduler=None, batch_size=None)
+
+
+def test_python_defaults_are_the_resolved_defaults(tmp_path):
+    study = load_study(write(tmp_path, MINIMAL))
+    assert study.solver == Solver()
+    assert study.run == Run()
+    assert study.analysis == Analysis(poincare=Poincare(observables=("mesh_displacement",)))
+    sto = load_study(write(tmp_path, minimal_with("stochastic: {mean: [0.9], variance: [0]}\n")))
+    assert sto.stochastic.critical_variance == CriticalVariance()
+    assert sto.stochastic.quadrature == Quadrature()
+    assert sto.stochastic.quadrature.verification == Verification(
+        draws=48, rounds=2, lle_tolerance=0.005
+    )
+
+
+def test_study_is_frozen_hashable_picklable(tmp_path):
+    study = load_study(write(tmp_path, FULL))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        study.solver.periods = 3
+    with pytest.raises(AttributeError):
+        study.model.params.backlash = 3
+    assert hash(study) == hash(resolve_study(yaml.safe_load(dump_study(study))))
+    assert pickle.loads(pickle.dumps(study)) == study
+    assert study.source == str(tmp_path / "study.yaml")
+    assert dataclasses.replace(study, source="elsewhere") == study
 
 
 def test_null_sections_mean_defaults(tmp_path):
@@ -153,57 +247,68 @@ def test_null_sections_mean_defaults(tmp_path):
         """),
         )
     )
-    assert study["solver"]["periods"] == 2000
-    assert study["analysis"]["poincare"]["max_points"] == 200
-    assert study["analysis"]["classify"]["max_period"] == 32
-    assert study["run"]["backend"] == "loky"
+    assert study.solver.periods == 2000
+    assert study.analysis.poincare.max_points == 200
+    assert study.analysis.classify.max_period == 32
+    assert study.run.backend == "loky"
 
 
 def test_spec_example_resolves(tmp_path):
     study = load_study(write(tmp_path, SPEC_EXAMPLE))
-    assert study["study"] == "sbg_backlash"
-    assert study["model"]["params"]["d3"] == 1.0
-    assert study["sweep"] == {
-        "parameter": "backlash",
-        "values": {"start": 0.0, "stop": 2.0, "num": 401},
-        "direction": "independent",
-    }
-    values = sweep_values(study["sweep"])
+    assert study.study == "sbg_backlash"
+    assert study.model.params["d3"] == 1.0
+    assert study.sweep == Sweep(
+        parameter="backlash", values=Grid(start=0.0, stop=2.0, num=401), direction="independent"
+    )
+    values = study.sweep.values.values()
     assert values.dtype == np.float64 and values.shape == (401,)
     assert values[0] == 0.0 and values[-1] == 2.0
-    sto = study["stochastic"]
-    assert sto["seed"] == 20261215 and sto["samples"] == 300
-    assert sto["threshold"] == 0.0
+    assert len(study.sweep.values) == 401
+    sto = study.stochastic
+    assert sto.seed == 20261215 and sto.samples == 300
+    assert not hasattr(sto, "threshold")
     np.testing.assert_array_equal(
-        grid_values(sto["variance"]), [0.0, 0.000144, 0.000361, 0.000625, 0.001024, 0.001764]
+        sto.variance.values(), [0.0, 0.000144, 0.000361, 0.000625, 0.001024, 0.001764]
     )
-    assert sto["critical_variance"] == {
-        "criterion": "any_chaotic",
-        "confidence": 0.95,
-        "r_tolerance": 1e-6,
-        "means": None,
-    }
-    assert sto["quadrature"] == {
-        "grid_points": 201,
-        "range": None,
-        "tolerance": 1e-6,
-        "refine_tolerance": 1e-4,
-    }
-    assert study["points"] == [{"backlash": 0.9}, {"backlash": 1.9}]
-    assert study["run"]["jobs"] == 2
+    assert sto.critical_variance == CriticalVariance(
+        criterion="any_chaotic", confidence=0.95, r_tolerance=1e-6, means=None
+    )
+    assert sto.quadrature == Quadrature(
+        grid_points=201, range=None, tolerance=1e-6, refine_tolerance=1e-4
+    )
+    assert study.points == (Params(backlash=0.9), Params(backlash=1.9))
+    assert study.run.jobs == 2
+
+
+def test_full_study_keeps_every_value(tmp_path):
+    study = load_study(write(tmp_path, FULL))
+    assert study.study == "full-1.0"
+    assert study.model.params["pressure_angle_deg"] == 20.0
+    assert study.model.params["error_harmonics"] == ((0.01, 0.0),)
+    assert study.solver.initial_state == (1.5, -0.25)
+    assert study.analysis.poincare.observables == ("mesh_velocity", "mesh_displacement")
+    assert study.sweep.values == Grid(start=100, stop=400, num=4)
+    assert study.sweep.lines == ("forward", "backward")
+    assert study.stochastic.quadrature.range == (0.0, 1.0)
+    assert study.stochastic.quadrature.verification == Verification(
+        draws=12, rounds=3, lle_tolerance=0.01
+    )
+    assert study.stochastic.critical_variance.means == Grid.of([0.3, 0.5])
+    assert study.points == (Params(backlash=0.5), Params())
+    assert study.run.scheduler == "yes"
 
 
 def test_ints_for_floats_are_stored_as_floats(tmp_path):
     study = load_study(write(tmp_path, MINIMAL + "  params: {backlash: 1, omega: 2}\n"))
-    assert study["model"]["params"]["backlash"] == 1.0
-    assert isinstance(study["model"]["params"]["backlash"], float)
-    assert isinstance(study["model"]["params"]["omega"], float)
+    assert study.model.params["backlash"] == 1.0
+    assert isinstance(study.model.params["backlash"], float)
+    assert isinstance(study.model.params["omega"], float)
 
 
 def test_integral_float_accepted_for_int(tmp_path):
     study = load_study(write(tmp_path, minimal_with("solver: {steps_per_period: 512.0}\n")))
-    assert study["solver"]["steps_per_period"] == 512
-    assert isinstance(study["solver"]["steps_per_period"], int)
+    assert study.solver.steps_per_period == 512
+    assert isinstance(study.solver.steps_per_period, int)
 
 
 def test_exponent_without_dot_is_a_float(tmp_path):
@@ -211,32 +316,34 @@ def test_exponent_without_dot_is_a_float(tmp_path):
     study = load_study(
         write(tmp_path, minimal_with("analysis: {classify: {period_tolerance: 1e-8}}\n"))
     )
-    assert study["analysis"]["classify"]["period_tolerance"] == 1e-8
+    assert study.analysis.classify.period_tolerance == 1e-8
 
 
-@pytest.mark.parametrize("text", [MINIMAL, SPEC_EXAMPLE])
+@pytest.mark.parametrize("text", [MINIMAL, SPEC_EXAMPLE, FULL])
 def test_dump_round_trips(tmp_path, text):
     study = load_study(write(tmp_path, text))
     dumped = dump_study(study)
-    assert resolve_study(yaml.safe_load(dumped)) == study
+    assert resolve_study(yaml.safe_load(dumped), study.source) == study
+    assert dump_study(resolve_study(yaml.safe_load(dumped))) == dumped
     top_keys = [line.split(":")[0] for line in dumped.splitlines() if line[:1].isalpha()]
-    assert top_keys == [
-        "study",
-        "model",
-        "solver",
-        "analysis",
-        "sweep",
-        "stochastic",
-        "points",
-        "run",
-    ]
+    assert top_keys == TOP_KEYS
 
 
 def test_dump_keeps_schema_order_of_a_shuffled_dict(tmp_path):
-    study = load_study(write(tmp_path, MINIMAL))
-    shuffled = dict(reversed(list(study.items())))
-    shuffled["solver"] = dict(reversed(list(study["solver"].items())))
-    assert dump_study(shuffled) == dump_study(study)
+    study = load_study(write(tmp_path, SPEC_EXAMPLE))
+    raw = yaml.safe_load(dump_study(study))
+    shuffled = dict(reversed(list(raw.items())))
+    shuffled["solver"] = dict(reversed(list(raw["solver"].items())))
+    shuffled["stochastic"] = dict(reversed(list(raw["stochastic"].items())))
+    assert dump_study(resolve_study(shuffled)) == dump_study(study)
+
+
+def test_dump_writes_lists_of_numbers_in_flow_style(tmp_path):
+    dumped = dump_study(load_study(write(tmp_path, FULL)))
+    assert "stiffness_harmonics: [[0.2, 0.0], [0.05, 1.5]]" in dumped
+    assert "initial_state: [1.5, -0.25]" in dumped
+    assert "variance: [0.0, 0.0001]" in dumped
+    assert "source" not in dumped
 
 
 def test_resolve_study_does_not_modify_its_input():
@@ -252,12 +359,41 @@ def test_resolve_study_uses_source_in_messages():
 
 
 def test_grid_values_list_and_linspace():
-    np.testing.assert_array_equal(grid_values([0.3, 0.1, 2]), [0.3, 0.1, 2.0])
-    assert grid_values([1, 2]).dtype == np.float64
-    np.testing.assert_allclose(
-        grid_values({"start": 1.0, "stop": 0.0, "num": 5}), [1.0, 0.75, 0.5, 0.25, 0.0]
-    )
-    np.testing.assert_array_equal(grid_values({"start": 2.0, "stop": 3.0, "num": 1}), [2.0])
+    np.testing.assert_array_equal(Grid.of([0.3, 0.1, 2]).values(), [0.3, 0.1, 2.0])
+    assert Grid.of([1, 2]).values().dtype == np.float64
+    np.testing.assert_allclose(Grid.linspace(1.0, 0.0, 5).values(), [1.0, 0.75, 0.5, 0.25, 0.0])
+    np.testing.assert_array_equal(Grid.linspace(2.0, 3.0, 1).values(), [2.0])
+    assert len(Grid.linspace(0.0, 1.0, 7)) == 7 and len(Grid.of([4, 5])) == 2
+    assert Grid.of([0.3, 0.1]).to_yaml() == [0.3, 0.1]
+    assert Grid.linspace(0.0, 1.0, 3).to_yaml() == {"start": 0.0, "stop": 1.0, "num": 3}
+    with pytest.raises(ValueError):
+        Grid(start=0.0, stop=1.0)
+    with pytest.raises(ValueError):
+        Grid.of([])
+
+
+def test_params_mapping():
+    p = Params({"backlash": 0.9, "force_harmonics": [[2.0, 0.0]]})
+    assert p == {"backlash": 0.9, "force_harmonics": ((2.0, 0.0),)}
+    assert p.as_dict() == {"backlash": 0.9, "force_harmonics": [[2.0, 0.0]]}
+    assert p.as_dict() is not p.as_dict()
+    assert p.replace(backlash=1.0)["backlash"] == 1.0 and p["backlash"] == 0.9
+    assert hash(p) == hash(Params(force_harmonics=((2.0, 0.0),), backlash=0.9))
+    assert pickle.loads(pickle.dumps(p)) == p
+    assert list(p) == ["backlash", "force_harmonics"]
+
+
+def test_point_settings(tmp_path):
+    study = load_study(write(tmp_path, SPEC_EXAMPLE))
+    params, solver = study.point_settings(None, None)
+    assert params == study.model.params.as_dict() and solver is study.solver
+    params, solver = study.point_settings("backlash", 1.25)
+    assert params["backlash"] == 1.25 and solver == study.solver
+    assert study.model.params["backlash"] == 0.9
+    params, solver = study.point_settings("solver.periods", 64.0)
+    assert solver.periods == 64 and isinstance(solver.periods, int)
+    assert params == study.model.params.as_dict()
+    assert study.with_points_overrides(study.points[1])["backlash"] == 1.9
 
 
 def test_solver_sweep_keeps_integers(tmp_path):
@@ -269,8 +405,80 @@ def test_solver_sweep_keeps_integers(tmp_path):
         """),
         )
     )
-    assert study["sweep"]["values"] == [64, 128, 256]
-    assert all(isinstance(v, int) for v in study["sweep"]["values"])
+    assert study.sweep.values.explicit == (64, 128, 256)
+    assert all(isinstance(v, int) for v in study.sweep.values.explicit)
+
+
+def test_estimate_bytes(tmp_path):
+    study = load_study(write(tmp_path, SPEC_EXAMPLE))
+    terms = resources.estimate_bytes(study)
+    # 401 points x (200 samples x 1 observable + 1 exponent + 1 rms + 2 state + 8 scalars)
+    assert terms["sweep"] == 401 * (200 + 1 + 1 + 2 + 8) * 8
+    assert terms["monte_carlo"] == 3 * 6 * 300 * 3 * 8
+    assert terms["points"] == 2 * 50_000 * 3 * 8
+    assert terms["quadrature"] == 0  # method: monte_carlo
+    assert all(isinstance(v, int) and v >= 0 for v in terms.values())
+
+
+def test_memory_estimate_names_the_dominant_key(tmp_path, monkeypatch):
+    monkeypatch.setattr(resources, "physical_memory", lambda: 2 * 1024**3)
+    message = error_of(
+        tmp_path,
+        minimal_with("sweep: {parameter: backlash, values: {start: 0, stop: 2, num: 2000000}}\n"),
+    )
+    assert "`sweep.values.num` = 2000000:" in message
+    assert "this machine has 2.0 GiB of memory" in message
+    fits = int(message.split("so at most ")[1].split()[0])
+    assert 0 < fits < 2_000_000
+    text = minimal_with(
+        f"sweep: {{parameter: backlash, values: {{start: 0, stop: 2, num: {fits}}}}}\n"
+    )
+    load_study(write(tmp_path, text))
+    message = error_of(
+        tmp_path,
+        minimal_with("stochastic: {mean: [0.9], variance: [0.0], samples: 10000000}\n"),
+        ("stochastic.mean={start: 0.5, stop: 1, num: 20}",),
+    )
+    assert "`stochastic.samples` = 10000000:" in message and "Monte Carlo draws" in message
+
+
+def test_memory_check_skipped_when_memory_unknown(tmp_path, monkeypatch):
+    monkeypatch.setattr(resources, "physical_memory", lambda: None)
+    text = minimal_with(
+        "sweep: {parameter: backlash, values: {start: 0, stop: 2, num: 100000000}}\n"
+    )
+    assert len(load_study(write(tmp_path, text)).sweep.values) == 100_000_000
+
+
+# --------------------------------------------------------------------------------------------
+# The generated reference
+
+
+def test_study_file_doc_is_up_to_date():
+    text = config_docs.STUDY_FILE_DOC.read_text(encoding="utf-8")
+    assert config_docs.generated_part(text) == study_file_reference(), (
+        "docs/study-file.md is out of date with the study-file declarations; regenerate it "
+        "with `.venv/bin/python -m gearsweep.config.docs`"
+    )
+
+
+def test_reference_lists_every_section_and_key():
+    reference = study_file_reference()
+    for title in (
+        "### Top level",
+        "### `model`",
+        "### `solver`",
+        "### `analysis.poincare`",
+        "### `analysis.classify`",
+        "### `sweep`",
+        "### `stochastic.critical_variance`",
+        "### `stochastic.quadrature.verification`",
+        "### `run`",
+        "### `model.params` of `sbg_mesh`",
+    ):
+        assert title + "\n" in reference
+    assert "| `steps_per_period` | `256` | integer >= 8, at most 1000000 |" in reference
+    assert "threshold" not in reference
 
 
 # --------------------------------------------------------------------------------------------
@@ -573,11 +781,11 @@ def test_override_changes_values(tmp_path):
             "points[1].backlash=1.5",
         ],
     )
-    assert study["solver"]["periods"] == 100
-    assert study["model"]["params"]["backlash"] == 1.2
-    assert study["sweep"]["values"] == {"start": 0.0, "stop": 2.0, "num": 11}
-    assert study["stochastic"] is None
-    assert study["points"][1] == {"backlash": 1.5}
+    assert study.solver.periods == 100
+    assert study.model.params["backlash"] == 1.2
+    assert study.sweep.values == Grid.linspace(0.0, 2.0, 11)
+    assert study.stochastic is None
+    assert study.points[1] == {"backlash": 1.5}
 
 
 def test_override_creates_missing_sections(tmp_path):
@@ -585,13 +793,13 @@ def test_override_creates_missing_sections(tmp_path):
         write(tmp_path, MINIMAL),
         ["solver.periods=10", "sweep.parameter=backlash", "sweep.values=[0.1, 0.2]"],
     )
-    assert study["solver"]["periods"] == 10
-    assert study["sweep"]["values"] == [0.1, 0.2]
+    assert study.solver.periods == 10
+    assert study.sweep.values.explicit == (0.1, 0.2)
 
 
 def test_later_override_wins(tmp_path):
     study = load_study(write(tmp_path, MINIMAL), ["solver.periods=10", "solver.periods=20"])
-    assert study["solver"]["periods"] == 20
+    assert study.solver.periods == 20
 
 
 def test_override_without_equals(tmp_path):
@@ -623,3 +831,106 @@ def test_override_bad_value_says_from_set(tmp_path):
 def test_file_error_not_blamed_on_set(tmp_path):
     message = error_of(tmp_path, minimal_with("solver: {periods: 0}\n"), ("solver.method=rk4",))
     assert "(from --set)" not in message and "`solver.periods` = 0" in message
+
+
+def test_override_of_removed_threshold_says_from_set(tmp_path):
+    text = minimal_with("stochastic: {mean: [0.9], variance: [0.0]}\n")
+    message = error_of(tmp_path, text, ("stochastic.threshold=0.0",))
+    assert "`stochastic.threshold` (from --set) = 0.0: this key was removed" in message
+
+
+# --------------------------------------------------------------------------------------------
+# New rules
+
+
+def test_threshold_is_refused_with_the_one_definition_of_chaos(tmp_path):
+    message = error_of(
+        tmp_path, minimal_with("stochastic: {mean: [0.9], variance: [0.0], threshold: 0.0}\n")
+    )
+    assert "`stochastic.threshold` = 0.0: this key was removed" in message
+    assert "`analysis.classify.lle_zero_tolerance`" in message
+    assert "no period is found and its LLE exceeds it" in message
+
+
+@pytest.mark.parametrize("name", ["..", ".", ".hidden", "a b", "x" * 101, "", "ä"])
+def test_study_name_must_be_a_plain_file_name(tmp_path, name):
+    message = error_of(tmp_path, f"study: {name!r}\nmodel: {{name: sbg_mesh}}\n")
+    assert "`study` = " in message and "plain file name" in message
+
+
+@pytest.mark.parametrize("name", ["a", "x" * 100, "run-2.v1", "_x", "-x", "1e3"])
+def test_study_name_accepted(tmp_path, name):
+    study = load_study(write(tmp_path, f"study: {name!r}\nmodel: {{name: sbg_mesh}}\n"))
+    assert study.study == name
+    assert resolve_study(yaml.safe_load(dump_study(study))) == study
+
+
+@pytest.mark.parametrize(
+    ("extra", "path", "limit"),
+    [
+        ("solver: {steps_per_period: 1000001}\n", "solver.steps_per_period", 1_000_000),
+        ("solver: {transient_periods: 1e30}\n", "solver.transient_periods", 1_000_000_000),
+        ("solver: {periods: 1000000001}\n", "solver.periods", 1_000_000_000),
+        ("solver: {max_switches_per_step: 100001}\n", "solver.max_switches_per_step", 100_000),
+        ("analysis: {poincare: {max_points: 1000001}}\n", "analysis.poincare.max_points", 10**6),
+        ("analysis: {classify: {max_period: 10001}}\n", "analysis.classify.max_period", 10_000),
+        (
+            "stochastic: {mean: [0.9], variance: [0.0], samples: 10000001}\n",
+            "stochastic.samples",
+            10_000_000,
+        ),
+        (
+            "stochastic: {mean: [0.9], variance: [0.0], quadrature: {grid_points: 1000001}}\n",
+            "stochastic.quadrature.grid_points",
+            1_000_000,
+        ),
+        (
+            "sweep: {parameter: backlash, values: {start: 0, stop: 1, num: 100000001}}\n",
+            "sweep.values.num",
+            100_000_000,
+        ),
+        ("run: {jobs: 4097}\n", "run.jobs", 4096),
+        ("run: {batch_size: 1000001}\n", "run.batch_size", 1_000_000),
+        (
+            "stochastic: {mean: [0.9], variance: [0.0], seed: 9223372036854775808}\n",
+            "stochastic.seed",
+            2**63 - 1,
+        ),
+    ],
+)
+def test_upper_limits(tmp_path, extra, path, limit):
+    message = error_of(tmp_path, minimal_with(extra))
+    assert f"`{path}` = " in message
+    assert f"to {limit} (the upper limit gearsweep accepts for this key)" in message
+
+
+def test_limits_are_inclusive(tmp_path):
+    text = minimal_with("solver: {steps_per_period: 1000000, periods: 1}\nrun: {jobs: 4096}\n")
+    study = load_study(write(tmp_path, text))
+    assert study.solver.steps_per_period == 1_000_000 and study.run.jobs == 4096
+
+
+@pytest.mark.parametrize(
+    ("extra", "path", "shown"),
+    [
+        (
+            "stochastic: {mean: [0.9], variance: [0.0], quadrature: {verification: {draws: 1}}}",
+            "stochastic.quadrature.verification.draws",
+            "1",
+        ),
+        (
+            "stochastic: {mean: [0.9], variance: [0.0], quadrature: {verification: {rounds: 11}}}",
+            "stochastic.quadrature.verification.rounds",
+            "11",
+        ),
+        (
+            "stochastic: {mean: [0.9], variance: [0.0], "
+            "quadrature: {verification: {lle_tolerance: 0}}}",
+            "stochastic.quadrature.verification.lle_tolerance",
+            "0",
+        ),
+    ],
+)
+def test_verification_rules(tmp_path, extra, path, shown):
+    message = error_of(tmp_path, minimal_with(extra + "\n"))
+    assert f"`{path}` = {shown}: must be" in message

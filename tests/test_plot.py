@@ -1,124 +1,82 @@
-"""Figures from synthetic result stores (gearsweep.plot)."""
+"""Figures of sweep lines and kept points (gearsweep.plot) from stores built by the real writer."""
 
 from __future__ import annotations
 
-import json
 import struct
 
-import h5py
 import numpy as np
 import pytest
+from store_builders import (
+    FAIL_MESSAGE,
+    FAIL_STATUS,
+    TAU,
+    Points,
+    ellipse_history,
+    stochastic_record,
+    synthetic_line,
+    write_store,
+)
 
 from gearsweep.plot import KINDS, render
 from gearsweep.plot import bifurcation as bif_mod
 from gearsweep.plot import phase as phase_mod
 from gearsweep.plot import rms as rms_mod
-from gearsweep.plot._common import chaos_layers, chaotic_spans, read_sweep
+from gearsweep.plot.layers import Sweep, chaotic_spans, state_symbol, sweep_chaos
+from gearsweep.store import StoreError, open_store
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-MOTION_CODES = {
-    "0": "failed",
-    "1": "periodic",
-    "2": "quasi_periodic",
-    "3": "chaotic",
-    "4": "unclassified",
-}
-STATUS_CODES = {"0": "ok", "2": "integration diverged"}
-
+MAGIC = {"png": PNG_MAGIC, "pdf": b"%PDF", "svg": b"<svg"}
 N = 41
-CHAOS = slice(15, 25)  # sorted-order indices of the chaotic run
-FAILED = 30  # sorted-order index of the failed point (forward only)
+STEP = 0.025  # of the value grid 0.5 .. 1.5
+FAILED_RANK = 30  # sorted-order rank of the failed row (forward only)
 
 
-def _dataset(group, name, data, units="", description=""):
-    ds = group.create_dataset(name, data=data)
-    ds.attrs["units"] = units
-    ds.attrs["description"] = description or name
-    return ds
+def _values():
+    return np.linspace(0.5, 1.5, N)
 
 
-def _direction(group, name, values, n_obs, k, fail_index=None, max_points=24, seed=0):
-    """One /sweep/<name> group; ``values`` in sweep order, chaos over CHAOS in sorted order."""
-    rng = np.random.default_rng(seed)
-    n = values.size
-    sorted_pos = np.argsort(np.argsort(values))  # rank of each point in sorted order
-    chaotic = (sorted_pos >= CHAOS.start) & (sorted_pos < CHAOS.stop)
-    poincare = np.full((n, max_points, n_obs), np.nan)
-    lyap = np.empty((n, k))
-    motion = np.ones(n, dtype=np.int8)
-    period = np.ones(n, dtype=np.int32)
-    status = np.zeros(n, dtype=np.int32)
-    for i, v in enumerate(values):
-        if chaotic[i]:
-            poincare[i, :, :] = rng.normal(v, 0.3, size=(max_points, n_obs))
-            lyap[i] = 0.05 + 0.01 * rng.random(k)
-            motion[i], period[i] = 3, 0
-        else:
-            per = 1 if sorted_pos[i] < CHAOS.start else 2
-            pts = v + 0.2 * np.arange(per)
-            poincare[i, :per, :] = pts[:, None] * (1 + np.arange(n_obs))[None, :]
-            lyap[i] = -0.02 - 0.01 * rng.random(k)
-            period[i] = per
-    if fail_index is not None:
-        i = int(np.flatnonzero(sorted_pos == fail_index)[0])
-        poincare[i] = np.nan
-        lyap[i] = np.nan
-        motion[i], period[i], status[i] = 0, 0, 2
-    with np.errstate(invalid="ignore"):
-        counts = np.isfinite(poincare).sum(axis=1)
-        rms = np.sqrt(np.nansum(poincare**2, axis=1) / np.where(counts, counts, np.nan))
-    g = group.create_group(name)
-    _dataset(g, "values", values, units="", description="swept parameter")
-    _dataset(g, "poincare", poincare, description="stroboscopic samples")
-    _dataset(g, "lyapunov", lyap, units="1/tau", description="leading Lyapunov exponents")
-    _dataset(g, "rms", rms, description="RMS of each observable")
-    m = _dataset(g, "motion", motion, description="motion class")
-    m.attrs["motion_codes"] = json.dumps(MOTION_CODES)
-    _dataset(g, "period", period, description="period in forcing periods")
-    s = _dataset(g, "status", status, description="0 ok, else failure code")
-    s.attrs["status_codes"] = json.dumps(STATUS_CODES)
-    _dataset(g, "final_state", np.zeros((n, 2)), description="final state")
+def _both_lines(backward_chaos=(15, 25), **forward):
+    """forward + backward, 2 observables, chaos over sorted ranks 15..24, forward fails at 30."""
+    v = _values()
+    fwd = synthetic_line("forward", v, failed=(FAILED_RANK,), seed=1, **forward)
+    bwd = synthetic_line("backward", v[::-1].copy(), chaos=backward_chaos, seed=2)
+    return [fwd, bwd]
 
 
-def _root(f, study, model="sbg_mesh"):
-    f.attrs["study"] = study
-    f.attrs["model"] = model
-    f.attrs["config_yaml"] = f"study: {study}\nmodel:\n  name: {model}\n"
-    f.attrs["gearsweep_version"] = "0.1.0"
-    f.attrs["schema_version"] = 1
-    f.attrs["created"] = "2024-01-01T00:00:00+00:00"
-    f.attrs["elapsed_s"] = 1.5
-    f.attrs["command"] = "gearsweep run test.yaml"
+def _points(backlashes, omega=1.0, **kw):
+    return Points(
+        [
+            ellipse_history(i, {"zeta": 0.05, "omega": omega, "backlash": b}, 1.0 + i, omega, **kw)
+            for i, b in enumerate(backlashes)
+        ]
+    )
 
 
 @pytest.fixture
 def both_store(tmp_path):
-    """forward + backward, 2 observables with labels, chaotic run in the middle, 1 failure."""
-    path = tmp_path / "sbg_backlash.h5"
-    values = np.linspace(0.5, 1.5, N)
-    with h5py.File(path, "w") as f:
-        _root(f, "sbg_backlash")
-        sw = f.create_group("sweep")
-        sw.attrs["parameter"] = "backlash"
-        sw.attrs["parameter_label"] = "b"
-        sw.attrs["observables"] = json.dumps(["mesh_displacement", "mesh_velocity"])
-        sw.attrs["observable_labels"] = json.dumps(["λ", "λ'"])
-        _direction(sw, "forward", values, n_obs=2, k=2, fail_index=FAILED, seed=1)
-        _direction(sw, "backward", values[::-1].copy(), n_obs=2, k=2, seed=2)
-    return path
+    return write_store(tmp_path / "sbg_backlash.h5", lines=_both_lines())
 
 
 @pytest.fixture
 def independent_store(tmp_path):
-    """independent only, one observable, k = 0, no label attributes."""
-    path = tmp_path / "indep.h5"
-    with h5py.File(path, "w") as f:
-        _root(f, "indep_study")
-        sw = f.create_group("sweep")
-        sw.attrs["parameter"] = "force_mean"
-        sw.attrs["observables"] = json.dumps(["mesh_displacement"])
-        _direction(sw, "independent", np.linspace(0.1, 0.9, 21), n_obs=1, k=0)
-    return path
+    """independent only, one observable without symbol or unit, k = 0."""
+    line = synthetic_line(
+        "independent",
+        np.linspace(0.1, 0.9, 21),
+        n_obs=1,
+        k=0,
+        parameter="force_mean",
+        symbol="force_mean",
+        observables=("mesh_displacement",),
+        observable_symbols=("",),
+        observable_units=("-",),
+    )
+    return write_store(tmp_path / "indep.h5", "indep_study", lines=[line])
+
+
+@pytest.fixture
+def points_store(tmp_path):
+    return write_store(tmp_path / "pts.h5", "pts_study", points=_points([0.9, 1.9]))
 
 
 def _png_size(path):
@@ -127,7 +85,16 @@ def _png_size(path):
     return struct.unpack(">II", head[16:24])
 
 
-# --------------------------------------------------------------------------- render()
+def _sweep(path) -> Sweep:
+    with open_store(path) as reader:
+        return Sweep.read(reader)
+
+
+def _legend(fig) -> list[str]:
+    return [t.get_text() for t in fig.legends[0].get_texts()]
+
+
+# ------------------------------------------------------------------------------ render()
 
 
 def test_render_png_both_directions(both_store):
@@ -141,6 +108,15 @@ def test_render_png_both_directions(both_store):
     for p in paths:
         assert p.is_file() and p.stat().st_size > 10_000
         assert _png_size(p) == (1400, 1200)  # 7 x 6 in at 200 dpi
+
+
+def test_render_open_reader_and_study_folder(both_store, tmp_path):
+    # the command line passes an open reader; the default folder is named by the study
+    path = write_store(tmp_path / "file_name.h5", "the_study", lines=_both_lines())
+    with open_store(path) as reader:
+        paths = render(reader, kinds="rms")
+        assert reader.header().study == "the_study"  # still open
+    assert paths == [tmp_path / "the_study" / "rms.png"]
 
 
 def test_render_independent_without_lyapunov(independent_store, tmp_path):
@@ -161,15 +137,38 @@ def test_render_formats(both_store, tmp_path, fmt, magic):
     for p in paths:
         data = p.read_bytes()
         assert magic in data[:400]
-        # rasterized dots keep the vector files small
-        assert len(data) < 1_500_000
+        assert len(data) < 1_500_000  # rasterized dots keep the vector files small
+
+
+@pytest.mark.parametrize("fmt", ["png", "pdf", "svg"])
+def test_every_kind_in_every_format(tmp_path, fmt):
+    path = write_store(
+        tmp_path / "all.h5",
+        lines=_both_lines(),
+        points=_points([0.9, 1.9]),
+        stochastic=stochastic_record(n=40),
+    )
+    out = tmp_path / fmt
+    paths = render(path, out_dir=out, fmt=fmt)
+    stems = ["bifurcation", "bifurcation_mesh_velocity", "rms", "phase_0", "phase_1"]
+    stems += ["critical_variance", "chaotic_index", "lle_histograms"]
+    assert paths == [out / f"{s}.{fmt}" for s in stems]
+    for p in paths:
+        assert MAGIC[fmt] in p.read_bytes()[:400]
 
 
 def test_kinds_filter(both_store, tmp_path):
     assert [p.name for p in render(both_store, tmp_path / "a", kinds=["rms"])] == ["rms.png"]
     assert [p.name for p in render(both_store, tmp_path / "b", kinds="rms")] == ["rms.png"]
     assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["rms.png"]
-    assert set(KINDS) >= {"bifurcation", "rms"}
+    assert list(KINDS) == [
+        "bifurcation",
+        "rms",
+        "phase",
+        "critical_variance",
+        "chaotic_index",
+        "lle_histograms",
+    ]
 
 
 def test_unknown_kind_and_format(both_store, tmp_path):
@@ -181,80 +180,120 @@ def test_unknown_kind_and_format(both_store, tmp_path):
 
 
 def test_store_without_sweep(tmp_path):
-    path = tmp_path / "stoch.h5"
-    with h5py.File(path, "w") as f:
-        _root(f, "stoch")
-        g = f.create_group("stochastic")
-        _dataset(g, "mean", np.linspace(0.5, 1.0, 3))
-    assert render(path) == []
-    assert render(path, kinds=["rms"]) == []
+    path = write_store(tmp_path / "stoch.h5", stochastic=stochastic_record("quadrature"))
+    assert render(path, kinds=["bifurcation", "rms", "phase"]) == []
     assert not (tmp_path / "stoch").exists()
 
 
-def test_newer_schema_refused(both_store):
-    with h5py.File(both_store, "a") as f:
-        f.attrs["schema_version"] = 99
-    with pytest.raises(ValueError, match="schema version 99"):
-        render(both_store)
+def test_empty_store(tmp_path):
+    path = write_store(tmp_path / "empty.h5")
+    assert render(path) == []
+    assert not (tmp_path / "empty").exists()
 
 
-# --------------------------------------------------------------------------- figure content
+def test_newer_schema_refused(tmp_path):
+    path = write_store(tmp_path / "new.h5", lines=_both_lines(), schema_version=99)
+    with pytest.raises(StoreError, match="schema 99"):
+        render(path)
+
+
+# ------------------------------------------------------------------------------ figure content
 
 
 def test_bifurcation_figure_content(both_store):
-    with h5py.File(both_store, "r") as f:
-        sweep = read_sweep(f)
-        assert [d.name for d in sweep.directions] == ["forward", "backward"]
-        assert sweep.xlabel == "backlash b"
-        assert sweep.n_failed == 1
-        fig = bif_mod.figure(sweep, 0)
+    sweep = _sweep(both_store)
+    assert [ln.name for ln in sweep.lines] == ["forward", "backward"]
+    assert sweep.xlabel == "backlash b"  # dimensionless: no unit
+    assert sweep.n_failed == 1 and sweep.n_pending == 0
+    fig = bif_mod.figure(sweep, 0)
     top, bottom = fig.axes
-    assert top.get_ylabel() == "mesh displacement λ"
+    assert top.get_ylabel() == "mesh displacement λ [b_c]"
     assert bottom.get_xlabel() == "backlash b"
-    assert "LLE" in bottom.get_ylabel()
+    assert "LLE" in bottom.get_ylabel() and "[1/τ]" in bottom.get_ylabel()
     title = fig.get_suptitle()
-    assert "sbg_backlash" in title and "sbg_mesh" in title and "1 failed" in title
-    labels = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert labels == ["forward", "backward", "chaotic", "failed (1)"]
-    # the chaotic run (sorted indices 15..24, step 0.025) is shaded, half a step either side
-    lo, hi = 0.5 + 14.5 * 0.025, 0.5 + 24.5 * 0.025
-    spans = [p.get_x() for p in top.patches]
-    assert any(abs(x - lo) < 1e-12 for x in spans)
+    assert "sbg_backlash" in title and "sbg_mesh" in title and "1 failed point" in title
+    assert "pending" not in title
+    assert _legend(fig) == ["forward", "backward", "chaotic", "failed (1)"]
+    # the chaotic run (sorted ranks 15..24) is shaded, half a step either side
+    lo, hi = 0.5 + 14.5 * STEP, 0.5 + 24.5 * STEP
+    assert any(abs(p.get_x() - lo) < 1e-12 for p in top.patches)
     assert any(abs(p.get_x() + p.get_width() - hi) < 1e-12 for p in bottom.patches)
+    # no Poincaré dots at the forward line's failed row (the backward line has some there)
+    forward_dots, backward_dots = top.lines[0].get_xdata(), top.lines[1].get_xdata()
+    failed_value = 0.5 + FAILED_RANK * STEP
+    assert not np.isclose(forward_dots, failed_value).any()
+    assert np.isclose(backward_dots, failed_value).any()
 
 
-def test_chaos_shading_when_directions_differ(both_store):
-    # backward chaotic one step further left: common range + a "backward only" sliver
-    with h5py.File(both_store, "a") as f:
-        g = f["sweep/backward"]
-        motion = g["motion"][()]
-        motion[np.flatnonzero(np.isclose(g["values"][()], 0.5 + 14 * 0.025))] = 3
-        g["motion"][...] = motion
-    with h5py.File(both_store, "r") as f:
-        sweep = read_sweep(f)
-        layers = chaos_layers(sweep)
-        fig = bif_mod.figure(sweep, 0)
-    assert [label for _, _, label in layers] == ["chaotic", "chaotic (backward only)"]
-    assert np.allclose(layers[0][1], [(0.5 + 14.5 * 0.025, 0.5 + 24.5 * 0.025)])
-    assert np.allclose(layers[1][1], [(0.5 + 13.5 * 0.025, 0.5 + 14.5 * 0.025)])
-    labels = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert "chaotic (backward only)" in labels
+def test_chaos_shading_when_lines_differ(tmp_path):
+    # backward chaotic one step further left: the common range + a "backward only" sliver
+    path = write_store(tmp_path / "differ.h5", lines=_both_lines(backward_chaos=(14, 25)))
+    sweep = _sweep(path)
+    layers = sweep_chaos(sweep)
+    assert [layer.label for layer in layers] == ["chaotic", "chaotic (backward only)"]
+    assert np.allclose(layers[0].spans, [(0.5 + 14.5 * STEP, 0.5 + 24.5 * STEP)])
+    assert np.allclose(layers[1].spans, [(0.5 + 13.5 * STEP, 0.5 + 14.5 * STEP)])
+    assert "chaotic (backward only)" in _legend(bif_mod.figure(sweep, 0))
 
 
 def test_independent_figures_content(independent_store):
-    with h5py.File(independent_store, "r") as f:
-        sweep = read_sweep(f)
-        assert sweep.xlabel == "force mean"  # no parameter_label -> the name
-        fig = bif_mod.figure(sweep, 0)
-        assert len(fig.axes) == 1  # k == 0: no LLE panel
-        assert "failed" not in fig.get_suptitle()
-        assert [t.get_text() for t in fig.legends[0].get_texts()] == ["chaotic"]
-        rfig = rms_mod.figure(sweep)
-        assert len(rfig.axes) == 1
-        assert rfig.axes[0].get_ylabel() == "RMS mesh displacement"
+    sweep = _sweep(independent_store)
+    assert sweep.xlabel == "force mean"  # the symbol is the name: said once
+    fig = bif_mod.figure(sweep, 0)
+    assert len(fig.axes) == 1  # k == 0: no LLE panel
+    assert "failed" not in fig.get_suptitle()
+    assert _legend(fig) == ["chaotic"]
+    rfig = rms_mod.figure(sweep)
+    assert len(rfig.axes) == 1
+    assert rfig.axes[0].get_ylabel() == "RMS mesh displacement"
 
 
-# --------------------------------------------------------------------------- chaotic_spans
+def test_rms_figure_units(both_store):
+    fig = rms_mod.figure(_sweep(both_store))
+    assert [ax.get_ylabel() for ax in fig.axes] == ["RMS λ [b_c]", "RMS λ' [b_c ω_n]"]
+    assert fig.axes[0].get_title(loc="left") == "mesh displacement λ"
+    assert _legend(fig)[-1] == "failed (1)"
+
+
+def test_partial_store_pending_rows(tmp_path):
+    # an unfinished run: the forward line computed up to rank 33 (one failure at 30), the
+    # backward line from the top down to rank 20; the rest pending (fill values in the store)
+    v = _values()
+    fwd = synthetic_line("forward", v, failed=(FAILED_RANK,), pending=tuple(range(34, N)))
+    bwd = synthetic_line("backward", v[::-1].copy(), pending=tuple(range(20)), seed=2)
+    path = write_store(tmp_path / "run.h5", "run_study", lines=[fwd, bwd], finish=False)
+    assert path.name == "run.h5.partial"
+    paths = render(tmp_path / "run.h5")
+    assert [p.name for p in paths] == [
+        "bifurcation.png",
+        "bifurcation_mesh_velocity.png",
+        "rms.png",
+    ]
+    assert paths[0].parent == tmp_path / "run_study"
+    sweep = _sweep(tmp_path / "run.h5")
+    assert sweep.n_failed == 1 and sweep.n_pending == (N - 34) + 20
+    fig = bif_mod.figure(sweep, 0)
+    title = fig.get_suptitle()
+    assert "1 failed point" in title and f"{N - 34 + 20} of {2 * N} points pending" in title
+    assert _legend(fig)[-1] == "failed (1)"
+    top, bottom = fig.axes
+    crosses = [ln for ln in bottom.lines if ln.get_marker() == "x"]
+    assert len(crosses) == 1 and np.allclose(crosses[0].get_xdata(), [0.5 + FAILED_RANK * STEP])
+    # nothing drawn at a value no line has computed (ranks 34.. forward, ..19 backward)
+    dots = [(ln.get_xdata(), ln.get_color()) for ln in top.lines]
+    fwd_x, bwd_x = dots[0][0], dots[1][0]
+    assert fwd_x.max() <= 0.5 + 33 * STEP + 1e-12 and bwd_x.min() >= 0.5 + 20 * STEP - 1e-12
+    lle = [ln.get_ydata() for ln in bottom.lines if len(ln.get_xdata()) == N]
+    assert np.isnan(lle[0][34:]).all() and np.isnan(lle[1][:20]).all()
+    # the chaotic run (15..24): the backward line has computed only 20..24 of it, and its
+    # chaos stops at its last computed value (beyond it nothing is known)
+    layers = sweep_chaos(sweep)
+    assert [layer.label for layer in layers] == ["chaotic", "chaotic (forward only)"]
+    assert np.allclose(layers[0].spans, [(0.5 + 20 * STEP, 0.5 + 24.5 * STEP)])
+    assert np.allclose(layers[1].spans, [(0.5 + 14.5 * STEP, 0.5 + 20 * STEP)])
+
+
+# ------------------------------------------------------------------------------ chaotic_spans
 
 
 def test_chaotic_spans_middle_run():
@@ -293,38 +332,17 @@ def test_chaotic_spans_nan_and_mismatch():
         chaotic_spans(np.arange(3.0), np.ones(2, bool))
 
 
-# --------------------------------------------------------------------------- phase (/points)
-
-PHASE_DT = 2 * np.pi / 23.3  # sample spacing that does not divide the forcing period
-
-
-def _points(f, backlashes, omega=1.0, periods=120, statuses=None, model_params=None):
-    """/points/<i>: ellipse histories x = a cos(ω t), x' = -a ω sin(ω t), a = 1 + i."""
-    g = f.create_group("points")
-    T = 2 * np.pi / omega
-    t = 3 * T + PHASE_DT * np.arange(1, int(periods * T / PHASE_DT))
-    for i, b in enumerate(backlashes):
-        a = 1.0 + i
-        state = np.column_stack([a * np.cos(omega * t), -a * omega * np.sin(omega * t)])
-        p = g.create_group(str(i))
-        params = dict(model_params or {"zeta": 0.05, "omega": omega, "backlash": b})
-        params["backlash"] = b
-        p.attrs["params"] = json.dumps(params)
-        p.attrs["status"] = int((statuses or [0] * len(backlashes))[i])
-        p.attrs["lyapunov"] = np.array([-0.03 - 0.01 * i])
-        p.attrs["motion"] = 1 if not statuses or not statuses[i] else 0
-        p.attrs["period"] = 1 if not statuses or not statuses[i] else 0
-        p.create_dataset("t", data=t)
-        p.create_dataset("state", data=state)
+def test_state_symbol():
+    assert [state_symbol(n) for n in ("lambda", "lambda_dot", "theta_ddot")] == ["λ", "λ'", "θ''"]
+    assert [state_symbol(n) for n in ("x", "gear_angle", "Omega", "_dot")] == [
+        "x",
+        "gear angle",
+        "Ω",
+        "dot",
+    ]
 
 
-@pytest.fixture
-def points_store(tmp_path):
-    path = tmp_path / "pts.h5"
-    with h5py.File(path, "w") as f:
-        _root(f, "pts_study")
-        _points(f, [0.9, 1.9])
-    return path
+# ------------------------------------------------------------------------------ phase (/points)
 
 
 def test_phase_files_written(points_store, tmp_path):
@@ -351,10 +369,9 @@ def test_no_points_no_phase_files(both_store, tmp_path):
     assert not any(n.startswith("phase") for n in names)
 
 
-def test_sweep_and_points_store(both_store, tmp_path):
-    with h5py.File(both_store, "a") as f:
-        _points(f, [0.9, 1.9])
-    names = [p.name for p in render(both_store, out_dir=tmp_path / "z")]
+def test_sweep_and_points_store(tmp_path):
+    path = write_store(tmp_path / "sp.h5", lines=_both_lines(), points=_points([0.9, 1.9]))
+    names = [p.name for p in render(path, out_dir=tmp_path / "z")]
     assert names == [
         "bifurcation.png",
         "bifurcation_mesh_velocity.png",
@@ -362,11 +379,15 @@ def test_sweep_and_points_store(both_store, tmp_path):
         "phase_0.png",
         "phase_1.png",
     ]
+    with open_store(path) as reader:
+        swept, symbols = phase_mod.parameter_symbols(reader)
+    assert swept == "backlash" and symbols == {"backlash": "b"}
 
 
 def test_stroboscopic_interpolated_between_samples():
-    T = 2 * np.pi
-    t = 3 * T + PHASE_DT * np.arange(1, 600)
+    T = TAU
+    dt = T / 23.3
+    t = 3 * T + dt * np.arange(1, 600)
     state = np.column_stack([np.cos(t), -np.sin(t)])
     tk, yk = phase_mod.stroboscopic(t, state, T)
     k = np.arange(4, int(t[-1] // T) + 1)
@@ -382,48 +403,63 @@ def test_stroboscopic_interpolated_between_samples():
 
 
 def test_phase_figure_content(points_store):
-    with h5py.File(points_store, "r") as f:
-        points = phase_mod.read_points(f)
-        assert [p.index for p in points] == [0, 1]
-        model = phase_mod._model("sbg_mesh")
-        period = phase_mod.forcing_period(model, points[0].params)
-        assert period == pytest.approx(2 * np.pi)
-        keys = phase_mod.title_params(points, points[0], None, model)
-        assert keys == ["backlash"]
-        labels = phase_mod.state_labels(f, model, 2)
-        assert labels == ["λ", "λ'"]
-        fig = phase_mod.figure(
-            points[0], labels, period, "pts_study", [phase_mod._param_text("backlash", 0.9, model)]
-        )
+    with open_store(points_store) as reader:
+        points = reader.points()
+    assert [p.index for p in points] == [0, 1]
+    assert phase_mod.forcing_period(points[0]) == pytest.approx(TAU)
+    assert phase_mod.title_params(points, points[0], None) == ["zeta", "omega", "backlash"]
+    assert phase_mod.title_params(points, points[0], "backlash")[0] == "backlash"
+    assert phase_mod.state_labels(points[0]) == ["λ", "λ'"]
+    text = [phase_mod.param_text("backlash", 0.9, {"backlash": "b"})]
+    fig = phase_mod.figure(points[0], "pts_study", text)
     ax_ph, ax_ts = fig.axes
     assert (ax_ph.get_xlabel(), ax_ph.get_ylabel()) == ("λ", "λ'")
-    assert ax_ts.get_ylabel() == "λ" and "τ" in ax_ts.get_xlabel()
+    assert ax_ts.get_ylabel() == "λ" and ax_ts.get_xlabel() == "time [τ]"
+    assert "T = 6.283 τ" in ax_ts.get_title(loc="left")
     title = fig.get_suptitle()
     assert "pts_study" in title and "point 0: backlash b = 0.9" in title
-    assert "period-1" in title and "LLE" in title and "-0.03" in title
+    assert "period-1" in title and "LLE λ1 = -0.03 1/τ" in title
     # the stroboscopic points sit at (a, 0) on the ellipse
     strobe = ax_ph.lines[1].get_xydata()
     assert strobe.shape[0] > 100 and np.allclose(strobe, [1.0, 0.0], atol=2e-3)
     # time series: the last ~10 periods only
     t_shown = ax_ts.lines[0].get_xdata()
-    assert t_shown[-1] - t_shown[0] == pytest.approx(10 * 2 * np.pi, abs=PHASE_DT)
+    assert t_shown[-1] - t_shown[0] == pytest.approx(10 * TAU, abs=TAU / 23.3)
 
 
-def test_phase_unregistered_model_and_failed_point(tmp_path):
-    path = tmp_path / "other.h5"
-    with h5py.File(path, "w") as f:
-        _root(f, "other", model="no_such_model")
-        _points(
-            f, [0.5, 0.7], omega=2.0, statuses=[0, 2], model_params={"omega": 2.0, "backlash": 0.0}
-        )
-    with h5py.File(path, "r") as f:
-        points = phase_mod.read_points(f)
-        assert phase_mod._model("no_such_model") is None
-        assert phase_mod.state_labels(f, None, 2) == ["y0", "y1"]
-        assert phase_mod.forcing_period(None, points[0].params) == pytest.approx(np.pi)
+def test_phase_uses_the_stored_forcing_period(tmp_path):
+    # the history turns at ω = 1.3 and the stored T is 2π/1.3, while params say omega = 1.0:
+    # 2π/omega would smear the stroboscopic points round the ellipse
+    omega, T = 1.3, TAU / 1.3
+    params = {"omega": 1.0, "backlash": 0.9}
+    points = Points([ellipse_history(0, params, 2.0, omega, forcing_period=T)])
+    path = write_store(tmp_path / "T.h5", points=points)
+    with open_store(path) as reader:
+        (point,) = reader.points()
+    assert point.forcing_period == pytest.approx(T) and point.params["omega"] == 1.0
+    fig = phase_mod.figure(point, "T", [])
+    strobe = fig.axes[0].lines[1].get_xydata()
+    assert np.allclose(strobe, [2.0, 0.0], atol=5e-3)
+    tk = fig.axes[1].lines[1].get_xdata()
+    assert np.allclose(np.diff(tk), T)
+    assert f"T = {T:.4g} τ" in fig.axes[1].get_title(loc="left")
+
+
+def test_phase_failed_and_pending_points(tmp_path):
+    histories = [
+        ellipse_history(0, {"omega": 2.0, "backlash": 0.5}, omega=2.0),
+        ellipse_history(1, {"omega": 2.0, "backlash": 0.7}, status=FAIL_STATUS),
+        ellipse_history(2, {"omega": 2.0, "backlash": 0.9}, omega=2.0),
+    ]
+    points = Points(histories, pending={2}, component=("x", "v"))
+    path = write_store(tmp_path / "other.h5", points=points, model="no_such_model", finish=False)
     paths = render(path, out_dir=tmp_path / "o", kinds="phase")
-    assert [p.name for p in paths] == ["phase_0.png", "phase_1.png"]
-    with h5py.File(path, "r") as f:
-        points = phase_mod.read_points(f)
-        fig = phase_mod.figure(points[1], ["y0", "y1"], np.pi, "other", ["backlash = 0.7"])
-    assert "failed" in fig.get_suptitle()
+    assert [p.name for p in paths] == ["phase_0.png", "phase_1.png"]  # 2 is not computed
+    with open_store(path) as reader:
+        points = reader.points()
+    assert phase_mod.state_labels(points[0]) == ["x", "v"]
+    assert phase_mod.forcing_period(points[0]) == pytest.approx(np.pi)
+    assert phase_mod.forcing_period(points[1]) is None  # failed: NaN stored
+    fig = phase_mod.figure(points[1], "other", ["backlash = 0.7"])
+    assert f"failed: {FAIL_MESSAGE}" in fig.get_suptitle()
+    assert any("no finite samples" in t.get_text() for t in fig.axes[0].texts)

@@ -28,6 +28,26 @@ MOTION_NAMES = {
 MOTION_CODES_JSON = json.dumps({str(k): v for k, v in MOTION_NAMES.items()})
 
 
+def is_chaotic(motion) -> np.ndarray | bool:
+    """The one definition of a chaotic point: its motion code is ``CHAOTIC``.
+
+    Shading, chaotic intervals and the chaotic index (seed 000 §3) all use this test, so they
+    agree wherever :func:`classify` has been applied (a positive LLE alone is not enough: it
+    must exceed ``lle_zero_tolerance`` and no period may have been detected).
+
+    Parameters
+    ----------
+    motion : int or (...) int array of motion codes
+
+    Returns
+    -------
+    bool for a scalar, else (...) bool array
+    """
+    arr = np.asarray(motion)
+    out = arr == CHAOTIC
+    return bool(out) if arr.ndim == 0 else out
+
+
 def detect_period(samples: np.ndarray, tolerance: float, max_period: int) -> int:
     """Smallest k <= max_period with x[i + k] == x[i] (within tolerance) for every sample i.
 

@@ -125,6 +125,8 @@ class Model:
     default_initial_state : params dict -> (dim,) array
     derived : params dict -> dict of derived values to record in the store (e.g. d3 from angles)
     cross_check : optional params dict -> error message or None, for rules that span keys
+    state_units : one unit per state component (default: "-" each, a dimensionless state)
+    time_unit : unit of the model's time; the Lyapunov exponents are per this unit
     """
 
     name: str
@@ -144,6 +146,12 @@ class Model:
     default_initial_state: Callable[[dict], np.ndarray]
     derived: Callable[[dict], dict] = field(default=lambda params: {})
     cross_check: Callable[[dict], str | None] = field(default=lambda params: None)
+    state_units: list[str] = field(default_factory=list)
+    time_unit: str = "τ"
+
+    def state_unit_list(self) -> list[str]:
+        """One unit per state component."""
+        return list(self.state_units) if self.state_units else ["-"] * self.dim
 
     @property
     def parameter_names(self) -> list[str]:

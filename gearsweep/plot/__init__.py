@@ -1,31 +1,41 @@
-"""Figures from result stores (read only): ``render`` and the ``KINDS`` registry.
+"""Figures from result stores: :func:`render` and the :data:`KINDS` registry.
 
-Each kind is ``function(store: h5py.File, out_dir: Path, fmt: str) -> list[Path]``; it writes
-the figures that fit the store and returns [] when none do.  Figures are drawn on
-``matplotlib.figure.Figure`` objects (Agg/PDF/SVG canvases), never through pyplot.
+One figure kind per module, each with ``render(reader, out_dir, fmt) -> list[Path]`` (the
+figures that fit the store; [] when none does) and a ``figure(...)`` function on typed
+records. Stores are read only through :func:`gearsweep.store.open_store`; the shared layers
+(style, saving, labels, chaos shading, failed markers, Poincaré dots …) are in
+:mod:`gearsweep.plot.layers`. Figures are drawn on ``matplotlib.figure.Figure`` objects
+(Agg/PDF/SVG canvases), never through pyplot.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
+from contextlib import nullcontext
 from pathlib import Path
 
-import h5py
+from gearsweep.plot import (
+    bifurcation,
+    chaotic_index,
+    critical_variance,
+    lle_histograms,
+    phase,
+    rms,
+)
+from gearsweep.plot.layers import FORMATS, chaotic_spans, check_format
+from gearsweep.store import StoreReader, open_store
 
-from gearsweep import SCHEMA_VERSION
-from gearsweep.plot import bifurcation, phase, rms, stochastic
-from gearsweep.plot._common import FORMATS, chaotic_spans, check_format, check_schema, study_name
-
-KINDS: dict[str, Callable[[h5py.File, Path, str], list[Path]]] = {
+#: figure kind -> its render function, in the order :func:`render` writes them
+KINDS: dict[str, Callable[[StoreReader, Path, str], list[Path]]] = {
     "bifurcation": bifurcation.render,
     "rms": rms.render,
     "phase": phase.render,
-    "critical_variance": stochastic.render_critical_variance,
-    "chaotic_index": stochastic.render_chaotic_index,
-    "lle_histograms": stochastic.render_lle_histograms,
+    "critical_variance": critical_variance.render,
+    "chaotic_index": chaotic_index.render,
+    "lle_histograms": lle_histograms.render,
 }
 
-__all__ = ["FORMATS", "KINDS", "chaotic_spans", "render", "resolve_kinds"]
+__all__ = ["FORMATS", "KINDS", "chaotic_spans", "default_out_dir", "render", "resolve_kinds"]
 
 
 def resolve_kinds(kinds: str | Iterable[str] | None) -> list[str]:
@@ -44,26 +54,43 @@ def resolve_kinds(kinds: str | Iterable[str] | None) -> list[str]:
     return names
 
 
+def default_out_dir(reader: StoreReader) -> Path:
+    """``<store folder>/<study>/`` (the store's file stem when it names no study)."""
+    header = reader.header()
+    folder = Path(header.path).parent
+    name = Path(header.study.strip()).name if header.study else ""
+    if not name:
+        name = Path(header.path).name.removesuffix(".partial").rsplit(".", 1)[0] or "study"
+    return folder / name
+
+
 def render(
-    store_path: str | Path,
+    store: str | Path | StoreReader,
     out_dir: str | Path | None = None,
     fmt: str = "png",
     kinds: str | Iterable[str] | None = None,
 ) -> list[Path]:
     """Render every figure kind that fits the store (or only ``kinds``).
 
-    ``out_dir`` defaults to ``<store's parent>/<study>/`` and is created when a figure is
-    written.  ``fmt`` is one of png, pdf, svg.  Returns the written paths (possibly []).
+    Parameters
+    ----------
+    store : path of a store (a finished one, or the ``.partial`` of an unfinished run), or an
+        open :class:`~gearsweep.store.StoreReader` (left open)
+    out_dir : folder of the figures, created when one is written; default
+        :func:`default_out_dir`
+    fmt : png, pdf or svg
+    kinds : names of :data:`KINDS` (None: all)
+
+    Returns
+    -------
+    the written paths, possibly []
     """
     fmt = check_format(fmt)
     names = resolve_kinds(kinds)
-    store_path = Path(store_path)
-    with h5py.File(store_path, "r") as store:
-        check_schema(store, SCHEMA_VERSION, store_path)
-        if out_dir is None:
-            out_dir = store_path.parent / study_name(store, store_path)
-        out_dir = Path(out_dir)
+    opened = nullcontext(store) if isinstance(store, StoreReader) else open_store(store)
+    with opened as reader:
+        out = Path(out_dir) if out_dir is not None else default_out_dir(reader)
         paths: list[Path] = []
         for name in names:
-            paths.extend(KINDS[name](store, out_dir, fmt))
+            paths.extend(KINDS[name](reader, out, fmt))
     return paths

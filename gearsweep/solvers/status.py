@@ -1,10 +1,15 @@
-"""Status codes returned by the kernels (0 = ok) and what they tell the user to do."""
+"""Status codes of a computed point (0 = ok) and what they tell the user to do.
+
+Codes 1–3 come from the kernels; the others from the Python side of a run.
+"""
 
 OK = 0
 NONFINITE = 1
 RUNAWAY = 2
 SWITCH_LIMIT = 3
+WORKER_LOST = 8
 EXCEPTION = 9
+OUT_OF_RANGE = 10
 
 MESSAGES = {
     OK: "ok",
@@ -12,5 +17,10 @@ MESSAGES = {
     RUNAWAY: "state exceeded the runaway limit (unbounded response); check damping and forcing",
     SWITCH_LIMIT: "too many switching crossings within one step (chattering or grazing); "
     "try more steps_per_period or raise solver.max_switches_per_step",
+    WORKER_LOST: "the worker process computing this point died each time it was tried (killed, "
+    "out of memory or crashed); rerun with fewer --jobs or look at the system log",
     EXCEPTION: "the worker raised an exception (message recorded in the store)",
+    OUT_OF_RANGE: "the drawn value lies outside the parameter's valid range (e.g. a negative "
+    "backlash from a wide normal): it describes no gear pair and is not integrated; use "
+    "distribution: truncated_normal or a smaller variance",
 }

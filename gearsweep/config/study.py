@@ -1,0 +1,206 @@
+"""The whole study: top-level keys, resolution from YAML data, loading a file, dumping.
+
+Resolution runs the top-level keys in declaration order: ``study``, then ``model`` (which
+every later section checks against), then the others, and last the :class:`Study`'s own
+``cross_check``: the memory estimate of :mod:`gearsweep.config.resources`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from collections.abc import Sequence
+from dataclasses import field
+from pathlib import Path
+from typing import Any
+
+from gearsweep.config._checks import Check, Optional, Scope, check_str
+from gearsweep.config._messages import Ctx, KeyPath, _fmt, _type_name
+from gearsweep.config._schema import REQUIRED, Section, key, key_specs, resolve_section, section
+from gearsweep.config._schema import to_plain as _to_plain
+from gearsweep.config._yaml import _parse_yaml, _read_text, dump_yaml
+from gearsweep.config.analysis import Analysis
+from gearsweep.config.model import ModelSection, _registered
+from gearsweep.config.overrides import apply_override
+from gearsweep.config.params import Params
+from gearsweep.config.points import Points
+from gearsweep.config.resources import check_fits
+from gearsweep.config.run import Run
+from gearsweep.config.solver import Solver
+from gearsweep.config.stochastic import Stochastic
+from gearsweep.config.sweep import Sweep
+
+STUDY_NAME_LENGTH = 100
+_STUDY_NAME = re.compile(rf"[A-Za-z0-9_-][A-Za-z0-9_.-]{{0,{STUDY_NAME_LENGTH - 1}}}")
+
+
+class StudyName(Check):
+    """A plain file name: it names ``results/<study>.h5`` and the figure folder."""
+
+    def __call__(self, ctx: Ctx, value: Any, path: KeyPath, scope: Scope) -> str:
+        check_str(ctx, value, path)
+        if not _STUDY_NAME.fullmatch(value):
+            raise ctx.error(
+                path,
+                "must be a plain file name: only letters, digits, `_`, `.` and `-`, not "
+                f"starting with `.`, at most {STUDY_NAME_LENGTH} characters (it names "
+                "results/<study>.h5 and the figure folder)",
+                value,
+            )
+        return value
+
+    def describe(self) -> str:
+        return (
+            f"letters, digits, `_`, `.`, `-`; not starting with `.`; at most "
+            f"{STUDY_NAME_LENGTH} characters"
+        )
+
+
+@section
+class Study:
+    """A resolved study: every key validated, every default filled in.
+
+    ``source`` is the file it was read from (used in messages; not compared, not dumped).
+    """
+
+    study: str = key(
+        REQUIRED,
+        StudyName(),
+        "name of the study: results/<study>.h5 and the figure folder",
+        hint="a name for the study; it names results/<study>.h5",
+    )
+    model: ModelSection = key(
+        REQUIRED,
+        Section(ModelSection, nullable=False),
+        "the gear model and its parameters",
+        hint=lambda: f"with `name`, one of {_registered()}",
+    )
+    solver: Solver = key(None, Section(Solver), "time integration")
+    analysis: Analysis = key(None, Section(Analysis), "what is computed at each point")
+    sweep: Sweep | None = key(None, Optional(Section(Sweep)), "a one-parameter sweep; `null`: none")
+    stochastic: Stochastic | None = key(
+        None, Optional(Section(Stochastic)), "a stochastic study; `null`: none"
+    )
+    points: tuple[Params, ...] | None = key(
+        None,
+        Optional(Points()),
+        "single parameter sets run with full time histories; `null`: none",
+    )
+    run: Run = key(None, Section(Run), "parallel execution (does not change results)")
+    source: str = field(default="<study>", compare=False)
+
+    def cross_check(self, ctx: Ctx, path: KeyPath) -> None:
+        """Rules over the whole study: what it must hold has to fit in memory."""
+        check_fits(self, ctx)
+
+    def point_settings(self, parameter: str | None, value: Any) -> tuple[dict[str, Any], Solver]:
+        """Model parameters and solver settings of one point: the study's, with ``parameter``
+        set to ``value``.
+
+        Parameters
+        ----------
+        parameter : a scalar model parameter, ``solver.<key>`` (an integer solver count), or
+            ``None`` for the study's own settings
+        value : the parameter's value at this point
+
+        Returns
+        -------
+        (dict, Solver)
+            The model parameters as a fresh plain dict (what ``Model.pack`` takes) and the
+            solver settings.
+        """
+        params = self.model.params.as_dict()
+        solver = self.solver
+        if parameter is not None:
+            if parameter.startswith("solver."):
+                solver = dataclasses.replace(
+                    solver, **{parameter.removeprefix("solver."): int(value)}
+                )
+            else:
+                params[parameter] = float(value)
+        return params, solver
+
+    def with_points_overrides(self, overrides: Params) -> dict[str, Any]:
+        """The model parameters with one ``points:`` entry applied, as a fresh plain dict."""
+        return {**self.model.params.as_dict(), **overrides.as_dict()}
+
+
+TOP_KEYS = tuple(name for name, _ in key_specs(Study))
+
+
+def _check_top_level(raw: Any, ctx: Ctx) -> None:
+    if not isinstance(raw, dict):
+        what = "the file is empty" if raw is None else f"got {_type_name(raw)} {_fmt(raw, 60)}"
+        raise ctx.whole_file(
+            f"the top level must be a mapping with keys {', '.join(TOP_KEYS)} "
+            f"(`study` and `model` required); {what}"
+        )
+
+
+def _resolve(raw: Any, ctx: Ctx) -> Study:
+    _check_top_level(raw, ctx)
+    study = resolve_section(Study, ctx, raw, (), nullable=False)
+    return dataclasses.replace(study, source=ctx.source)
+
+
+def resolve_study(raw: dict, source: str = "<study>") -> Study:
+    """Validate an in-memory study (as read from YAML) and fill in every default.
+
+    Parameters
+    ----------
+    raw : the study as ``yaml.safe_load`` returns it; not modified
+    source : name used as the file name in error messages
+
+    Returns
+    -------
+    Study
+        The resolved study, as :func:`load_study` returns it.
+
+    Raises
+    ------
+    ConfigError
+        As :func:`load_study`, for everything after reading the file.
+    """
+    return _resolve(raw, Ctx(source))
+
+
+def load_study(path: str | Path, overrides: Sequence[str] = ()) -> Study:
+    """Read a study file, apply ``--set`` overrides, validate, and fill in every default.
+
+    Parameters
+    ----------
+    path : the YAML study file; its name appears in every error message
+    overrides : ``"key.path=value"`` strings, applied in order (later ones win); the value is
+        read as YAML (``sweep=null``, ``sweep.values=[0.1, 0.2]``, ``solver.periods=100``).
+        Mappings missing on the way are created, so ``solver.periods=10`` works without a
+        ``solver`` section.
+
+    Returns
+    -------
+    Study
+        The resolved study.
+
+    Raises
+    ------
+    ConfigError
+        Missing or unreadable file, YAML syntax error (with line and column), bad override,
+        unknown or removed key, wrong type, out-of-range value, unknown model, parameter or
+        observable, a study too large for this machine's memory.
+    """
+    source = str(path)
+    ctx = Ctx(source)
+    raw = _parse_yaml(_read_text(path, source), source)
+    _check_top_level(raw, ctx)
+    if isinstance(overrides, str):
+        overrides = (overrides,)
+    set_paths = tuple(apply_override(raw, item, source) for item in overrides)
+    return _resolve(raw, Ctx(source, set_paths))
+
+
+def dump_study(study: Study) -> str:
+    """YAML text of a resolved study, keys in declaration order.
+
+    Lists of numbers (harmonics, grids, initial state) are written in flow style. The text
+    reads back to the same study: ``resolve_study(yaml.safe_load(dump_study(s))) == s``.
+    """
+    return dump_yaml(_to_plain(study))

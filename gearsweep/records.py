@@ -1,0 +1,209 @@
+"""Typed result records: what a computation hands to the store and what the store hands back.
+
+The runner builds these from kernel results, the store writes them by the layout in
+:mod:`gearsweep.store.layout` (which names, for every dataset, the record attribute it holds),
+and the store's readers build them again from a file, so that plots, tables and the command
+line work with the same types whether the numbers come from a run or from disk.
+
+Shapes use: n points of a sweep line, k Lyapunov exponents, n_obs observables, dim state
+components, m means, v variances, N Monte Carlo samples.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class PointRecord:
+    """Outcome of one parameter point (one kernel call), never an exception.
+
+    Attributes
+    ----------
+    status : 0 ok, else a code of :mod:`gearsweep.solvers.status`
+    status_message : '' if ok, else what went wrong and what to change
+    lyapunov : (k,) leading Lyapunov exponents per unit model time (NaN where not computed)
+    poincare : (n_samples, n_obs) stroboscopic samples of the analysed observables, oldest first
+    rms : (n_obs,) RMS of the observables over the analysed periods
+    final_state : (dim,) state at the end of the last completed period
+    n_events : switching crossings located by the integrator
+    motion : motion class code (:mod:`gearsweep.analysis.classify`)
+    period : detected period in forcing periods, 0 where none
+    forcing_period : the forcing period T of this point, in model time units
+    steps_per_period : integration steps per forcing period used for this point
+    compute_s : wall time of the point in its worker, s
+    """
+
+    status: int
+    status_message: str
+    lyapunov: np.ndarray
+    poincare: np.ndarray
+    rms: np.ndarray
+    final_state: np.ndarray
+    n_events: int
+    motion: int
+    period: int
+    forcing_period: float
+    steps_per_period: int
+    compute_s: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.status == 0
+
+    @property
+    def lle(self) -> float:
+        """Largest Lyapunov exponent, NaN when failed or not computed."""
+        if self.status != 0 or self.lyapunov.size == 0:
+            return float("nan")
+        return float(self.lyapunov[0])
+
+
+@dataclass
+class HistoryRecord:
+    """A kept time history (``points:`` entry): the point's record and its samples.
+
+    ``t`` (T,) sample times in model time units, ``state`` (T, dim) the state there.
+    """
+
+    index: int
+    params: dict
+    point: PointRecord
+    t: np.ndarray
+    state: np.ndarray
+
+    @property
+    def n_samples(self) -> int:
+        return int(self.t.shape[0])
+
+
+@dataclass
+class LLEMapRecord:
+    """The deterministic LLE map of a stochastic study (quadrature and critical values).
+
+    (n,) arrays, ascending ``values``: LLE, motion code, period and status per map point.
+    """
+
+    values: np.ndarray
+    lle: np.ndarray
+    motion: np.ndarray
+    period: np.ndarray
+    status: np.ndarray
+
+
+@dataclass
+class MonteCarloRecord:
+    """Monte Carlo results over the (mean, variance) grid (seed 000 §3.1).
+
+    (m, v) arrays unless stated: ``chaotic_index`` R in percent over the valid draws,
+    ``*_ci`` (m, v, 2) intervals at the study's confidence, ``n_valid`` draws that computed and
+    lie inside the parameter's range, ``critical_variance`` (m,) σc² per mean, and the draws
+    themselves: ``sample_values``, ``sample_lle``, ``sample_motion``, ``sample_status``
+    (m, v, N).
+    """
+
+    chaotic_index: np.ndarray
+    chaotic_index_ci: np.ndarray
+    lle_mean: np.ndarray
+    lle_mean_ci: np.ndarray
+    lle_std: np.ndarray
+    lle_std_ci: np.ndarray
+    n_valid: np.ndarray
+    critical_variance: np.ndarray
+    sample_values: np.ndarray
+    sample_lle: np.ndarray
+    sample_motion: np.ndarray
+    sample_status: np.ndarray
+
+    @property
+    def n_failed(self) -> int:
+        """Draws that failed or lie outside the parameter's valid range."""
+        return int(np.count_nonzero(self.sample_status))
+
+
+@dataclass
+class QuadratureRecord:
+    """Quadrature over the LLE map, corrected by verification draws (control variate).
+
+    (m, v) arrays unless stated. ``chaotic_index``, ``lle_mean``, ``lle_std`` are the verified
+    estimates with their ``*_ci`` (m, v, 2) intervals; ``map_*`` the plain quadrature of the
+    map; ``uncovered_mass`` the probability outside the map but inside the valid range,
+    ``invalid_mass`` outside the parameter's valid range; ``ess`` the effective number of
+    verification draws per cell. Per mean (m,): ``verification_rounds`` and
+    ``disagreements`` (draws that disagreed with the map, all rounds). Per verification draw
+    (d,): ``verification_values``, ``_lle``, ``_motion``, ``_period``, ``_status``,
+    ``_mean_index``, ``_round``, ``_disagree``.
+    """
+
+    chaotic_index: np.ndarray
+    chaotic_index_ci: np.ndarray
+    lle_mean: np.ndarray
+    lle_mean_ci: np.ndarray
+    lle_std: np.ndarray
+    lle_std_ci: np.ndarray
+    critical_variance: np.ndarray
+    map_chaotic_index: np.ndarray
+    map_lle_mean: np.ndarray
+    map_lle_std: np.ndarray
+    uncovered_mass: np.ndarray
+    invalid_mass: np.ndarray
+    ess: np.ndarray
+    verification_rounds: np.ndarray
+    disagreements: np.ndarray
+    verification_values: np.ndarray
+    verification_lle: np.ndarray
+    verification_motion: np.ndarray
+    verification_period: np.ndarray
+    verification_status: np.ndarray
+    verification_mean_index: np.ndarray
+    verification_round: np.ndarray
+    verification_disagree: np.ndarray
+
+
+@dataclass
+class CriticalCurveRecord:
+    """σc²(μ) on the curve's means (c,); None for a method that did not run."""
+
+    mean: np.ndarray
+    variance_monte_carlo: np.ndarray | None = None
+    variance_quadrature: np.ndarray | None = None
+
+
+@dataclass
+class StochasticRecord:
+    """Everything the ``stochastic:`` section of a study produced (store group /stochastic)."""
+
+    parameter: str
+    parameter_symbol: str
+    parameter_unit: str
+    lle_unit: str
+    distribution: str
+    method: str
+    criterion: str
+    confidence: float
+    r_tolerance: float
+    samples: int
+    seed: int
+    map_range: np.ndarray
+    kernel_calls: int
+    calls_by_phase: dict[str, int]
+    mean: np.ndarray
+    variance: np.ndarray
+    lle_map: LLEMapRecord
+    critical_values: np.ndarray
+    curve: CriticalCurveRecord
+    monte_carlo: MonteCarloRecord | None = None
+    quadrature: QuadratureRecord | None = None
+    failed_draws: int = 0
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def primary_method(self) -> str:
+        """The method whose results sit at the SPEC paths: Monte Carlo when it ran."""
+        return "monte_carlo" if self.monte_carlo is not None else "quadrature"
+
+    @property
+    def primary(self) -> MonteCarloRecord | QuadratureRecord:
+        return self.monte_carlo if self.monte_carlo is not None else self.quadrature

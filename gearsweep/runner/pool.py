@@ -1,0 +1,240 @@
+"""Where tasks run: in-process, in joblib's loky worker processes, or on a Dask cluster.
+
+:class:`TaskPool` runs tasks (see :mod:`gearsweep.runner.tasks`) and hands each result to a
+callback as it arrives; the callback may return follow-up tasks (the next segment of a
+continuation line). What it guarantees, whatever the backend:
+
+* results never depend on which worker computed them, or on how many there are;
+* a worker that dies (killed, out of memory, crashed) costs only its tasks: the pool is
+  restarted and every task that was in flight is run again; a task whose worker dies
+  :data:`MAX_ATTEMPTS` times is recorded as failed through its ``failed()`` result;
+* SIGINT/SIGTERM (see :mod:`gearsweep.runner.interrupt`) are noticed within
+  :data:`POLL_S` and raise :class:`~gearsweep.runner.interrupt.Interrupted` in the parent;
+  leaving the pool on an exception kills the loky workers at once;
+* loky workers ignore SIGINT (the parent decides) and exit by themselves within a second of
+  their parent's death (even by SIGKILL), so no run leaves orphaned workers.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Iterable
+from concurrent.futures import FIRST_COMPLETED, Future, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any
+
+import gearsweep.runner.interrupt as interrupt
+from gearsweep.runner.tasks import execute
+
+#: tries of one task before it is recorded as failed because its worker died
+MAX_ATTEMPTS = 3
+#: how often the parent looks for signals while waiting for results, s
+POLL_S = 0.2
+#: how often a worker checks that its parent is alive, s
+WATCH_S = 0.25
+
+OnResult = Callable[[Any, Any], Iterable[Any] | None]
+
+
+def _watch_parent(parent_pid: int) -> None:
+    while True:
+        if os.getppid() != parent_pid:
+            os._exit(0)
+        time.sleep(WATCH_S)
+
+
+def init_worker(parent_pid: int) -> None:
+    """Run in every loky worker at start: ignore SIGINT, exit when the parent is gone."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True).start()
+
+
+class RunError(Exception):
+    """A run that cannot start (bad output path, missing backend): exit code 2."""
+
+
+def _lost_errors() -> tuple[type[BaseException], ...]:
+    """Exceptions that mean the worker (not the task) failed."""
+    errors: list[type[BaseException]] = [BrokenProcessPool]
+    try:
+        from distributed import KilledWorker
+
+        errors.append(KilledWorker)
+    except ImportError:
+        pass
+    return tuple(errors)
+
+
+class TaskPool:
+    """A context manager that runs tasks; see the module docstring.
+
+    Parameters
+    ----------
+    jobs : worker processes (1 and backend loky: in-process, no workers)
+    backend : ``"loky"`` or ``"dask"``
+    scheduler : Dask scheduler address; None starts a local cluster of ``jobs`` workers
+    """
+
+    def __init__(self, jobs: int, backend: str = "loky", scheduler: str | None = None) -> None:
+        self.jobs = int(jobs)
+        self.backend = backend
+        self.scheduler = scheduler
+        self._executor: Any = None
+        self._client: Any = None
+        self._pending: dict[Future, tuple[Any, int]] = {}
+        self.restarts = 0
+
+    @property
+    def parallel(self) -> bool:
+        return self.backend == "dask" or self.jobs > 1
+
+    def __enter__(self) -> TaskPool:
+        if self.parallel:
+            self._start()
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        self._stop(kill=exc_type is not None)
+
+    def _start(self) -> None:
+        if self.backend == "dask":
+            try:
+                from dask.distributed import Client
+            except ImportError:
+                raise RunError(
+                    "the dask backend needs dask and distributed: pip install 'gearsweep[dask]'"
+                ) from None
+            if self.scheduler:
+                self._client = Client(self.scheduler)
+            else:
+                self._client = Client(processes=True, n_workers=self.jobs, threads_per_worker=1)
+            self._executor = self._client.get_executor()
+            return
+        from joblib.externals.loky import get_reusable_executor
+
+        self._executor = get_reusable_executor(
+            max_workers=self.jobs, timeout=60, initializer=init_worker, initargs=(os.getpid(),)
+        )
+
+    def _stop(self, kill: bool) -> None:
+        if self._client is not None:
+            self._client.close()
+            self._client = None
+        elif self._executor is not None and kill:
+            self._kill()
+        self._executor = None
+
+    def _kill(self) -> None:
+        """Stop the loky workers at once. Loky's manager thread may trip over the futures it
+        is failing while it kills (an internal race, harmless here: every result of those
+        futures is discarded); its traceback would only alarm the user, so it is dropped."""
+        self._pending.clear()
+        previous = threading.excepthook
+
+        def quiet(args) -> None:
+            if args.thread is None or not args.thread.name.startswith("ExecutorManagerThread"):
+                previous(args)
+
+        threading.excepthook = quiet
+        try:
+            self._executor.shutdown(wait=True, kill_workers=True)
+        finally:
+            threading.excepthook = previous
+
+    def _restart(self) -> None:
+        self.restarts += 1
+        if self.backend == "loky":
+            self._kill()
+            self._start()
+
+    # -- running ---------------------------------------------------------------------------
+
+    def run(self, tasks: Iterable[Any], on_result: OnResult) -> None:
+        """Run ``tasks`` and every follow-up task that ``on_result(task, result)`` returns."""
+        if self.parallel:
+            self._run_parallel(list(tasks), on_result)
+        else:
+            self._run_inline(list(tasks), on_result)
+
+    @staticmethod
+    def _run_inline(tasks: list, on_result: OnResult) -> None:
+        queue = deque(tasks)
+        while queue:
+            interrupt.check()
+            task = queue.popleft()
+            try:
+                result = task.run()
+            except interrupt.Interrupted:
+                raise
+            except Exception as exc:  # noqa: BLE001 - a bug in a task: record, go on
+                result = task.failed(f"{type(exc).__name__}: {exc}")
+            queue.extend(on_result(task, result) or ())
+
+    def _run_parallel(self, tasks: list, on_result: OnResult) -> None:
+        lost_errors = _lost_errors()
+        pending = self._pending
+        pending.clear()
+
+        def submit(task: Any, attempt: int) -> None:
+            pending[self._executor.submit(execute, task)] = (task, attempt)
+
+        for task in tasks:
+            submit(task, 1)
+        while pending:
+            interrupt.check()
+            finished, _ = wait(list(pending), timeout=POLL_S, return_when=FIRST_COMPLETED)
+            lost = []
+            for fut in finished:
+                task, attempt = pending.pop(fut)
+                try:
+                    result = fut.result()
+                except lost_errors:
+                    lost.append((task, attempt))
+                    continue
+                except Exception as exc:  # noqa: BLE001 - a bug in a task: record, go on
+                    result = task.failed(f"{type(exc).__name__}: {exc}")
+                for follow in on_result(task, result) or ():
+                    submit(follow, 1)
+            if lost:
+                self._recover(lost, pending, submit, on_result)
+
+    def _recover(self, lost: list, pending: dict, submit, on_result: OnResult) -> None:
+        """A worker died: restart the pool and run again what it lost (and what was in
+        flight beside it); a task lost too often is recorded as failed."""
+        if self.backend == "loky":
+            lost += list(pending.values())
+            self._restart()
+        for task, attempt in lost:
+            if attempt < MAX_ATTEMPTS:
+                submit(task, attempt + 1)
+                continue
+            message = f"worker process died {attempt} times while computing this task"
+            for follow in on_result(task, task.failed(message)) or ():
+                submit(follow, 1)
+
+    def map(self, tasks: list, journal: Any = None, progress: Callable[[int], None] | None = None):
+        """Results of independent ``tasks``, in their order. With a ``journal``, tasks found
+        there (by ``task_id``) are not run again, and each new result is appended to it."""
+        results: dict[int, Any] = {}
+        todo = []
+        for i, task in enumerate(tasks):
+            if journal is not None and task.task_id in journal:
+                results[i] = journal.get(task.task_id)
+            else:
+                todo.append(i)
+        index = {id(tasks[i]): i for i in todo}
+
+        def collect(task: Any, result: Any) -> None:
+            i = index[id(task)]
+            results[i] = result
+            if journal is not None:
+                journal.append(task.task_id, result)
+            if progress is not None:
+                progress(len(getattr(task, "values", ())) or 1)
+
+        self.run([tasks[i] for i in todo], collect)
+        return [results[i] for i in range(len(tasks))]

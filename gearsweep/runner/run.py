@@ -1,0 +1,299 @@
+"""``run_study``: one study from its resolved form to a finished store.
+
+Order of events: check the backend and the output folder (nothing written on failure), take
+the output's lock (a second run into the same output is refused before it touches anything),
+create the partial store or reopen it for ``--resume``, compile the kernel once in this
+process (workers then load it from the cache), run the sweep lines and kept points, then the
+stochastic part, and finish the store. SIGINT and SIGTERM stop the run at the next safe point
+with the partial store consistent and resumable (exit 130 or 143); a store that cannot be
+written (full disk) stops it with :class:`~gearsweep.store.StoreWriteError`.
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import gearsweep.runner.interrupt as interrupt
+from gearsweep.config import Study, dump_study
+from gearsweep.config.resources import estimate_bytes
+from gearsweep.models import get_model
+from gearsweep.records import StochasticRecord
+from gearsweep.runner.plan import (
+    default_jobs,
+    effective_jobs,
+    kernel_calls_estimate,
+    line_groups,
+    point_groups,
+    store_header,
+    sweep_lines,
+)
+from gearsweep.runner.pool import RunError, TaskPool
+from gearsweep.runner.stochastic import StochasticDriver
+from gearsweep.runner.sweep import SweepDriver
+from gearsweep.runner.tasks import compute_point
+from gearsweep.store import (
+    OutputBusy,
+    OutputLock,
+    StoreError,
+    StoreWriter,
+    finishing_path,
+    journal_path,
+    open_store,
+    partial_path,
+    tmp_path,
+)
+
+
+@dataclass
+class RunReport:
+    """What a finished (or interrupted) run tells the command line."""
+
+    store: Path
+    elapsed_s: float
+    n_points: int
+    n_failed: int
+    interrupted: bool = False
+    exit_code: int = 0
+    resumed: bool = False
+    already_complete: bool = False
+    note: str = ""
+
+
+def _check_backend(backend: str) -> None:
+    if backend == "dask":
+        try:
+            import dask.distributed  # noqa: F401
+        except ImportError:
+            raise RunError(
+                "--backend dask needs dask and distributed: pip install 'gearsweep[dask]'"
+            ) from None
+
+
+def _prepare_folder(out: Path) -> None:
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        raise RunError(f"--out {out}: {out.parent} is not a folder") from None
+    except OSError as exc:
+        raise RunError(f"--out {out}: cannot create {out.parent} ({exc.strerror})") from None
+    if out.is_dir():
+        raise RunError(f"--out {out}: is a folder; give the store's file name")
+
+
+def _lock(out: Path) -> OutputLock:
+    lock = OutputLock(out)
+    try:
+        lock.acquire()
+    except OutputBusy as exc:
+        raise RunError(str(exc)) from None
+    except OSError as exc:
+        raise RunError(f"--out {out}: cannot write in {out.parent} ({exc.strerror})") from None
+    return lock
+
+
+def _check_disk(study: Study, out: Path) -> None:
+    need = sum(estimate_bytes(study).values())
+    free = shutil.disk_usage(out.parent).free
+    if need > free:
+        raise RunError(
+            f"--out {out}: the store needs about {need / 2**30:.2f} GiB and {out.parent} has "
+            f"{free / 2**30:.2f} GiB free"
+        )
+
+
+def _progress_of(partial: Path) -> str:
+    try:
+        with open_store(partial) as r:
+            lines = r.lines()
+        done = sum(int(line.done.sum()) for line in lines)
+        total = sum(line.n for line in lines)
+        return f" ({done} of {total} sweep points done)" if total else ""
+    except StoreError:
+        return ""
+
+
+def _remove_partial(out: Path) -> None:
+    for path in (partial_path(out), journal_path(out), tmp_path(out), finishing_path(out)):
+        path.unlink(missing_ok=True)
+
+
+def _complete_report(study: Study, out: Path) -> RunReport | None:
+    """--resume on a finished store of the same study: nothing to do."""
+    with open_store(out) as r:
+        header = r.header()
+    if header.config_yaml != dump_study(study):
+        return None
+    failed = count_failed(out)
+    return RunReport(
+        out,
+        0.0,
+        0,
+        failed,
+        already_complete=True,
+        exit_code=1 if failed else 0,
+        note=f"{out} is already complete; nothing to resume",
+    )
+
+
+def _open_writer(study: Study, out: Path, resume: bool, overwrite: bool, header: dict, groups):
+    """(writer, resumed, note): reopen the partial store, or create a new one."""
+    partial = partial_path(out)
+    for stale in (tmp_path(out), finishing_path(out)):
+        stale.unlink(missing_ok=True)
+    if partial.exists():
+        if resume:
+            try:
+                return StoreWriter.reopen(out, header["config_yaml"]), True, ""
+            except StoreError as exc:
+                raise RunError(str(exc)) from None
+        if not overwrite:
+            raise RunError(
+                f"an interrupted run of this output is at {partial}{_progress_of(partial)}; "
+                "continue it with --resume, or start again with --overwrite"
+            )
+        _remove_partial(out)
+    elif out.exists() and not overwrite and not resume:
+        raise RunError(f"{out} exists; pass --overwrite to replace it")
+    note = "no interrupted run to resume; starting from the beginning" if resume else ""
+    return StoreWriter.create(out, header, groups), False, note
+
+
+def count_failed(store: Path) -> int:
+    """Failed sweep points, kept points and Monte Carlo draws of a store."""
+    with open_store(store) as r:
+        n = sum(int(line.failed.sum()) for line in r.lines())
+        n += sum(1 for p in r.points() if p.done and p.status != 0)
+        sto = r.stochastic()
+    if sto is not None and sto.monte_carlo is not None:
+        n += sto.monte_carlo.n_failed
+    return n
+
+
+def warm_up(study: Study) -> float:
+    """Compile (or load from the cache) the model's kernel in this process, before any
+    worker starts, so that workers load the cache instead of each compiling. Seconds taken."""
+    from dataclasses import replace
+
+    t0 = time.perf_counter()
+    model = get_model(study.model.name)
+    solver = replace(study.solver, steps_per_period=8, transient_periods=0, periods=1)
+    compute_point(model, study, study.model.params.as_dict(), solver, None)
+    return time.perf_counter() - t0
+
+
+def _bar(study: Study, total: int, initial: int, quiet: bool, desc: str = ""):
+    if quiet or not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(
+        total=total or None, initial=initial, unit="pt", desc=desc or study.study, file=sys.stderr
+    )
+
+
+def run_study(
+    study: Study,
+    out: Path,
+    *,
+    jobs: int | None = None,
+    backend: str | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    quiet: bool = False,
+    command: str = "",
+    auto_jobs: bool = True,
+) -> RunReport:
+    """Run a resolved study into the store ``out`` (see the module docstring).
+
+    ``jobs`` is the most worker processes to use (default ``run.jobs``, else every core);
+    with ``auto_jobs`` a study too small to pay for starting workers runs in-process.
+    Raises RunError (bad output, busy output, missing backend: nothing written) and
+    StoreWriteError (the store could not be written; the partial store stays resumable).
+    """
+    out = Path(out)
+    jobs = jobs or study.run.jobs or default_jobs()
+    backend = backend or study.run.backend
+    scheduler = scheduler or study.run.scheduler
+    _check_backend(backend)
+    _prepare_folder(out)
+    lock = _lock(out)
+    try:
+        if resume and out.exists() and not partial_path(out).exists():
+            report = _complete_report(study, out)
+            if report is not None:
+                return report
+        _check_disk(study, out)
+        return _run_locked(
+            study, out, jobs, backend, scheduler, resume, overwrite, quiet, command, auto_jobs
+        )
+    finally:
+        lock.release()
+
+
+def _run_locked(
+    study, out, jobs, backend, scheduler, resume, overwrite, quiet, command, auto_jobs
+) -> RunReport:
+    model = get_model(study.model.name)
+    lines = sweep_lines(study)
+    n_calls = kernel_calls_estimate(study)
+    used = effective_jobs(jobs, study, n_calls) if backend == "loky" and auto_jobs else jobs
+    header = store_header(study, model, command, jobs, backend)
+    groups = line_groups(study, model, lines) + point_groups(study, model)
+    writer, resumed, note = _open_writer(study, out, resume, overwrite, header, groups)
+    t0 = time.perf_counter()
+    n_points = sum(len(v) for v in lines.values()) + len(study.points or ())
+    bar = None
+    try:
+        with interrupt.catch_signals():
+            try:
+                warm_up(study)
+                sweep = SweepDriver(study, lines, writer, used)
+                bar = _bar(study, n_points, sweep.points_done(), quiet)
+                sweep.progress = bar.update if bar is not None else None
+                stochastic: StochasticRecord | None = None
+                with TaskPool(used, backend, scheduler) as pool:
+                    pool.run(sweep.first_tasks(), sweep.on_result)
+                    if study.stochastic is not None:
+                        if bar is not None:
+                            bar.close()
+                            bar = _bar(study, 0, 0, quiet, f"{study.study} stochastic")
+                        driver = StochasticDriver(
+                            pool, study, writer.journal, bar.update if bar is not None else None
+                        )
+                        stochastic = driver.run()
+                        n_points += stochastic.kernel_calls
+                interrupt.check()
+            except interrupt.Interrupted as exc:
+                writer.checkpoint_elapsed()
+                writer.close()
+                return RunReport(
+                    partial_path(out),
+                    time.perf_counter() - t0,
+                    n_points,
+                    0,
+                    interrupted=True,
+                    exit_code=exc.exit_code,
+                    resumed=resumed,
+                )
+            path = writer.finish({"jobs": jobs, "jobs_used": used, "backend": backend}, stochastic)
+    except BaseException:
+        writer.close()
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+    failed = count_failed(path)
+    return RunReport(
+        path,
+        time.perf_counter() - t0,
+        n_points,
+        failed,
+        exit_code=1 if failed else 0,
+        resumed=resumed,
+        note=note,
+    )

@@ -1,0 +1,572 @@
+"""The stochastic part of a study (seed 000 §3): chaotic index, LLE statistics, critical
+backlash values and critical variance, by Monte Carlo and by verified quadrature.
+
+Every kernel call is an independent point from the model's initial state (a gear pair of the
+batch starts from rest), computed by :class:`~gearsweep.runner.tasks.EvaluateValues` tasks.
+Random numbers come from one ``SeedSequence(seed)``: Monte Carlo cell (i, j) of the (mean,
+variance) grid uses child ``i * n_variances + j`` and curve mean k child ``n_cells + k``;
+verification round r of mean i uses ``SeedSequence(seed, spawn_key=(VERIFY_KEY + r, i))``.
+Nothing depends on the number of workers, and every task's result goes to the store's journal,
+so a resumed run replays the same sequence without recomputing.
+
+Steps
+-----
+1. **LLE map** on [lo, hi]: a uniform grid plus the means (so that σ² = 0 cells are exact),
+   bisected where the class changes under the densities (``windows``) and where the chaotic
+   flag changes (``sign``).
+2. **Verification** (quadrature): per mean, stratified draws from the mixture of its cells'
+   distributions check the map *between* its points. Draws that disagree are added to the
+   map, its new boundaries bisected, and the mean is verified again with fresh draws (up to
+   ``verification.rounds``). Each mean's last draws, which the final map does not depend on,
+   correct the map's statistics as a control variate and give their intervals.
+3. **Critical values**: every class boundary of the map bisected to ``quadrature.tolerance``.
+4. **Monte Carlo**: N draws per cell; draws outside the parameter's range are not
+   integrated and count as failed (status ``OUT_OF_RANGE``).
+5. **Critical variance** per mean: quadrature by root finding on R(σ); Monte Carlo by
+   bisection with common random numbers on the extreme draws.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize
+from scipy.special import ndtri
+
+from gearsweep.analysis import stochastic as sto
+from gearsweep.analysis.classify import is_chaotic
+from gearsweep.config import Study
+from gearsweep.models import get_model
+from gearsweep.records import (
+    CriticalCurveRecord,
+    LLEMapRecord,
+    MonteCarloRecord,
+    QuadratureRecord,
+    StochasticRecord,
+)
+from gearsweep.runner.plan import parameter_labels
+from gearsweep.runner.pool import TaskPool
+from gearsweep.runner.tasks import CriticalSigma, EvaluateValues, Evaluations
+from gearsweep.solvers import status as st
+
+#: points per worker task
+CHUNK = 24
+#: the default map covers the means ± this many standard deviations
+MAP_SIGMAS = 8.0
+#: most bisection rounds of one refinement phase
+MAX_REFINE_ROUNDS = 60
+#: spawn-key offset of the verification draws (Monte Carlo children use one-element keys)
+VERIFY_KEY = 1 << 20
+
+
+@dataclass
+class _Verified:
+    """Verification of one mean: its last round's draws and all its draws."""
+
+    x: np.ndarray
+    ev: Evaluations
+    proposal: sto.VerificationProposal
+    rounds: int = 0
+    disagreements: int = 0
+
+
+class StochasticDriver:
+    """Runs the ``stochastic:`` section of a study on a :class:`TaskPool`.
+
+    Parameters
+    ----------
+    pool : where the kernel calls run
+    study : the resolved study (with a ``stochastic`` section)
+    journal : the store's journal (finished tasks of an interrupted run), or None
+    progress : called with the number of kernel calls each task brings
+    """
+
+    def __init__(self, pool: TaskPool, study: Study, journal=None, progress=None) -> None:
+        self.pool = pool
+        self.study = study
+        self.spec = study.stochastic
+        self.journal = journal
+        self.progress = progress
+        self.model = get_model(study.model.name)
+        par = self.model.parameter(self.spec.parameter)
+        self.lower, self.upper = par.minimum, par.maximum
+        self.calls: dict[str, int] = {}
+        self.means = self.spec.mean.values()
+        self.variances = self.spec.variance.values()
+        cv = self.spec.critical_variance
+        self.curve_means = cv.means.values() if cv.means is not None else self.means
+        self.methods = (
+            ("monte_carlo", "quadrature") if self.spec.method == "both" else (self.spec.method,)
+        )
+
+    # -- kernel calls ----------------------------------------------------------------------
+
+    def evaluate(self, values: np.ndarray, phase: str) -> Evaluations:
+        """Kernel results at ``values`` (in order); counted under ``phase``."""
+        values = np.asarray(values, float)
+        tasks = [
+            EvaluateValues(self.study, self.spec.parameter, tuple(values[c : c + CHUNK].tolist()))
+            for c in range(0, len(values), CHUNK)
+        ]
+        parts = self.pool.map(tasks, self.journal, self.progress)
+        self.calls[phase] = self.calls.get(phase, 0) + len(values)
+        return Evaluations.concatenate(parts)
+
+    def _merge(self, m: sto.LLEMap | None, x: np.ndarray, ev: Evaluations) -> sto.LLEMap:
+        if m is None:
+            return sto.LLEMap.from_points(x, ev.lle, ev.motion, ev.period)
+        return m.merged(x, ev.lle, ev.motion, ev.period)
+
+    # -- 1. the map ------------------------------------------------------------------------
+
+    def map_range(self) -> tuple[float, float]:
+        q_range = self.spec.quadrature.range
+        if q_range is not None:
+            return float(q_range[0]), float(q_range[1])
+        sigma = max(float(np.sqrt(self.variances.max())), 1e-12)
+        all_means = np.concatenate([self.means, self.curve_means])
+        lo = float(all_means.min()) - MAP_SIGMAS * sigma
+        hi = float(all_means.max()) + MAP_SIGMAS * sigma
+        if self.lower is not None:
+            lo = max(lo, self.lower)
+        if self.upper is not None:
+            hi = min(hi, self.upper)
+        return lo, hi
+
+    def cover(self) -> tuple[float, float]:
+        """Where the densities of the grid have mass: the means ± MAP_SIGMAS σ_max."""
+        sigma = float(np.sqrt(self.variances.max()))
+        return (
+            float(self.means.min()) - MAP_SIGMAS * sigma,
+            float(self.means.max()) + MAP_SIGMAS * sigma,
+        )
+
+    def _bisect(self, m: sto.LLEMap, phase: str, candidates: Callable) -> sto.LLEMap:
+        """Evaluate ``candidates(map)`` and merge, until none is left."""
+        self.calls.setdefault(phase, 0)
+        for _ in range(MAX_REFINE_ROUNDS):
+            cand = candidates(m)
+            if cand.size == 0:
+                break
+            m = self._merge(m, cand, self.evaluate(cand, phase))
+        return m
+
+    def refine(self, m: sto.LLEMap) -> sto.LLEMap:
+        """Class changes under the densities down to ``refine_tolerance`` (narrow windows sit
+        between them), then chaotic-flag changes down to ``tolerance`` (what R needs)."""
+        q = self.spec.quadrature
+        lo, hi = self.cover()
+
+        def inside(c: np.ndarray) -> np.ndarray:
+            return c[(c >= lo) & (c <= hi)]
+
+        m = self._bisect(
+            m,
+            "windows",
+            lambda mm: inside(sto.refine_candidates(mm, max(q.refine_tolerance, q.tolerance))),
+        )
+        return self._bisect(m, "sign", lambda mm: _sign_candidates(mm, q.tolerance, lo, hi))
+
+    def build_map(self, lo: float, hi: float) -> sto.LLEMap:
+        grid = np.linspace(lo, hi, self.spec.quadrature.grid_points)
+        inside = self.means[(self.means >= lo) & (self.means <= hi)]
+        x = np.unique(np.concatenate([grid, inside]))
+        m = self._merge(None, x, self.evaluate(x, "grid"))
+        return self.refine(m)
+
+    # -- 2. verification -------------------------------------------------------------------
+
+    def _valid_range(self, lo: float, hi: float) -> tuple[float, float]:
+        return (
+            lo if self.lower is None else max(lo, self.lower),
+            hi if self.upper is None else min(hi, self.upper),
+        )
+
+    def verify(self, m: sto.LLEMap, lo: float, hi: float) -> tuple[sto.LLEMap, dict, list]:
+        """Verification rounds (see the module docstring); returns the refined map, the
+        last verification of each mean, and every draw as (round, mean index, x, ev,
+        disagree) for the store.
+
+        Round 1 draws from each mean's mixture of its cells' distributions; a later round,
+        for the means whose draws disagreed, from a :class:`~sto.FocusedProposal` that puts
+        half of its draws on the structure found around the disagreeing draws."""
+        ver = self.spec.quadrature.verification
+        q = self.spec.quadrature
+        positive = self.variances[self.variances > 0]
+        vlo, vhi = self._valid_range(lo, hi)
+        if not positive.size or not vlo < vhi:
+            return m, {}, []
+        base = {
+            i: sto.VerificationProposal(
+                self.spec.distribution, float(mu), positive, self.lower, vlo, vhi
+            )
+            for i, mu in enumerate(self.means)
+        }
+        proposals: dict[int, sto.VerificationProposal] = dict(base)
+        spacing = (hi - lo) / max(q.grid_points - 1, 1)
+        pad = 2.0 * max(q.refine_tolerance, q.tolerance)
+        last: dict[int, _Verified] = {}
+        log = []
+        for r in range(1, ver.rounds + 1):
+            if not proposals:
+                break
+            draws = {
+                i: p.stratified_sample(self._rng(r, i), ver.draws) for i, p in proposals.items()
+            }
+            ev = self.evaluate(np.concatenate(list(draws.values())), "verification")
+            suspects, add_x, add_ev = {}, [], []
+            for k, (i, x) in enumerate(draws.items()):
+                evi = _take(ev, slice(k * ver.draws, (k + 1) * ver.draws))
+                bad = sto.disagreements(
+                    m.predict(x), evi.lle, evi.motion, evi.period, ver.lle_tolerance
+                )
+                total = (last[i].disagreements if i in last else 0) + int(bad.sum())
+                last[i] = _Verified(x, evi, proposals[i], r, total)
+                log.append((r, i, x, evi, bad))
+                if bad.any() and r < ver.rounds:
+                    suspects[i] = x[bad]
+                    ok = bad & (evi.status == st.OK)
+                    add_x.append(x[ok])
+                    add_ev.append(_take(evi, ok))
+            if add_x:
+                m = self.refine(
+                    self._merge(m, np.concatenate(add_x), Evaluations.concatenate(add_ev))
+                )
+            proposals = {
+                i: sto.FocusedProposal(base[i], sto.suspect_intervals(m, pts, spacing, pad))
+                for i, pts in suspects.items()
+            }
+        return m, last, log
+
+    def _rng(self, round_: int, mean_index: int) -> np.random.Generator:
+        seq = np.random.SeedSequence(self.spec.seed, spawn_key=(VERIFY_KEY + round_, mean_index))
+        return np.random.default_rng(seq)
+
+    def quadrature(
+        self, m: sto.LLEMap, lo: float, hi: float, last: dict, log: list
+    ) -> QuadratureRecord:
+        """Verified quadrature statistics of every cell."""
+        conf = self.spec.critical_variance.confidence
+        shape = (len(self.means), len(self.variances))
+        out = {k: np.full(shape, np.nan) for k in _QUAD_CELL}
+        out.update({k: np.full(shape + (2,), np.nan) for k in _QUAD_CI})
+        for i, mu in enumerate(self.means):
+            for j, var in enumerate(self.variances):
+                dist = sto.Distribution(self.spec.distribution, float(mu), float(var), self.lower)
+                plain = sto.quadrature_statistics(m, dist, valid=(self.lower, self.upper))
+                out["uncovered_mass"][i, j] = plain["uncovered_mass"]
+                out["invalid_mass"][i, j] = plain["invalid_mass"]
+                est = self._cell_estimate(m, dist, plain, last.get(i), conf)
+                for key in _QUAD_CELL[2:]:
+                    out[key][i, j] = est[key]
+                for key in _QUAD_CI:
+                    out[key][i, j] = est[key]
+        n = len(self.means)
+        cat = lambda f: np.concatenate([f(d) for d in log]) if log else np.empty(0)  # noqa: E731
+        return QuadratureRecord(
+            **out,
+            critical_variance=np.full(n, np.nan),
+            verification_rounds=np.array([last[i].rounds if i in last else 0 for i in range(n)]),
+            disagreements=np.array([last[i].disagreements if i in last else 0 for i in range(n)]),
+            verification_values=cat(lambda d: d[2]),
+            verification_lle=cat(lambda d: d[3].lle),
+            verification_motion=cat(lambda d: d[3].motion),
+            verification_period=cat(lambda d: d[3].period),
+            verification_status=cat(lambda d: d[3].status),
+            verification_mean_index=cat(lambda d: np.full(d[2].size, d[1])),
+            verification_round=cat(lambda d: np.full(d[2].size, d[0])),
+            verification_disagree=cat(lambda d: d[4]),
+        )
+
+    @staticmethod
+    def _cell_estimate(m, dist, plain: dict, ver: _Verified | None, conf: float) -> dict:
+        """One cell: a point mass is exact (its mean is a map point); a spread distribution
+        is the map corrected by its mean's last verification draws."""
+        est = {
+            "map_chaotic_index": plain["chaotic_index"],
+            "map_lle_mean": plain["lle_mean"],
+            "map_lle_std": plain["lle_std"],
+            "chaotic_index": plain["chaotic_index"],
+            "lle_mean": plain["lle_mean"],
+            "lle_std": plain["lle_std"],
+            "ess": 0.0,
+        }
+        for key in _QUAD_CI:
+            base = key.removesuffix("_ci")
+            est[key] = (est[base], est[base])
+        if dist.variance == 0 or ver is None:
+            return est
+        ok = ver.ev.status == st.OK
+        if ok.sum() < 2:
+            return est
+        cv = sto.control_variate_statistics(
+            m, dist, ver.proposal, ver.x[ok], ver.ev.lle[ok], ver.ev.chaotic[ok], conf
+        )
+        est.update({k: cv[k] for k in ("chaotic_index", "lle_mean", "lle_std", "ess", *_QUAD_CI)})
+        return est
+
+    # -- 4. Monte Carlo --------------------------------------------------------------------
+
+    def children(self) -> list[np.random.SeedSequence]:
+        n_cells = len(self.means) * len(self.variances)
+        return np.random.SeedSequence(self.spec.seed).spawn(n_cells + len(self.curve_means))
+
+    def monte_carlo(self, children) -> MonteCarloRecord:
+        n, nv = self.spec.samples, len(self.variances)
+        shape = (len(self.means), nv)
+        values = np.empty(shape + (n,))
+        for i, mu in enumerate(self.means):
+            for j, var in enumerate(self.variances):
+                rng = np.random.default_rng(children[i * nv + j])
+                dist = sto.Distribution(self.spec.distribution, mu, var, self.lower)
+                values[i, j] = dist.sample(rng, n)
+        outside = np.zeros(values.shape, bool)
+        if self.lower is not None:
+            outside |= values < self.lower
+        if self.upper is not None:
+            outside |= values > self.upper
+        # a variance of 0 gives n equal draws: compute the point once
+        flat, out_flat = values.reshape(-1, n), outside.reshape(-1, n)
+        single = np.all(flat == flat[:, :1], axis=1)
+        todo = [row[:1] if s else row[~o] for row, s, o in zip(flat, single, out_flat, strict=True)]
+        ev = self.evaluate(np.concatenate(todo), "monte_carlo_draws")
+        res = {k: np.full(flat.shape, fill, dt) for k, fill, dt in _DRAW_FIELDS}
+        pos = 0
+        for row, (s, o) in enumerate(zip(single, out_flat, strict=True)):
+            take = np.ones(n, bool) if s else ~o
+            count = 1 if s else int(take.sum())
+            for key in ("lle", "motion", "status"):
+                res[key][row, take] = getattr(ev, key)[pos : pos + count]
+            pos += count
+        res["status"][out_flat] = st.OUT_OF_RANGE
+        res = {k: v.reshape(values.shape) for k, v in res.items()}
+        return self._mc_record(values, res)
+
+    def _mc_record(self, values: np.ndarray, res: dict) -> MonteCarloRecord:
+        conf = self.spec.critical_variance.confidence
+        shape = values.shape[:2]
+        cell = {k: np.full(shape, np.nan) for k in ("chaotic_index", "lle_mean", "lle_std")}
+        ci = {k: np.full(shape + (2,), np.nan) for k in _QUAD_CI}
+        n_valid = np.zeros(shape, np.int64)
+        for i in range(shape[0]):
+            for j in range(shape[1]):
+                valid = res["status"][i, j] == st.OK
+                chaotic = is_chaotic(res["motion"][i, j])
+                s = sto.monte_carlo_statistics(res["lle"][i, j], chaotic, valid, conf)
+                for key in cell:
+                    cell[key][i, j] = s[key]
+                for key in ci:
+                    ci[key][i, j] = s[key]
+                n_valid[i, j] = s["n_valid"]
+        return MonteCarloRecord(
+            **cell,
+            **ci,
+            n_valid=n_valid,
+            critical_variance=np.full(shape[0], np.nan),
+            sample_values=values,
+            sample_lle=res["lle"],
+            sample_motion=res["motion"],
+            sample_status=res["status"],
+        )
+
+    # -- 5. critical variance --------------------------------------------------------------
+
+    def quadrature_sigma(self, m: sto.LLEMap, mus: np.ndarray, lo: float, hi: float) -> np.ndarray:
+        """σc per mean: root of R(σ) = r_tolerance, for σ up to where the mass outside the map
+        stays below 1 % of r_tolerance (uncovered tails cannot decide the answer)."""
+        r_tol = self.spec.critical_variance.r_tolerance
+        z_cover = float(ndtri(1.0 - 0.005 * r_tol))
+        out = np.full(len(mus), np.nan)
+        for k, mu in enumerate(mus):
+            sigma_max = min(mu - lo, hi - mu) / z_cover
+            if sigma_max > 0:
+                out[k] = sto.critical_sigma_quadrature(
+                    m, self.spec.distribution, float(mu), r_tol, self.lower, sigma_max=sigma_max
+                )
+        return out
+
+    def monte_carlo_sigma(
+        self, m: sto.LLEMap, mus: np.ndarray, seeds: list, phase: str
+    ) -> np.ndarray:
+        """σc per mean by bisection with common random numbers (one task per mean)."""
+        n = self.spec.samples
+        chaotic_x = m.values[m.chaotic]
+        tasks = []
+        for mu, seq in zip(mus, seeds, strict=True):
+            u = np.random.default_rng(seq).random(n)
+            u_ext = (float(u.min()), float(u.max()))
+            sigma_max = mc_sigma_max(
+                self.spec.distribution, self.lower, float(mu), u_ext, chaotic_x
+            )
+            tasks.append(
+                CriticalSigma(
+                    self.study,
+                    self.spec.parameter,
+                    self.spec.distribution,
+                    float(mu),
+                    u_ext,
+                    sigma_max,
+                    self.lower,
+                )
+            )
+        results = self.pool.map(tasks, self.journal, self.progress)
+        self.calls[phase] = sum(r.calls for r in results)
+        return np.array([r.sigma for r in results])
+
+    # -- all of it -------------------------------------------------------------------------
+
+    def run(self, critical_values: bool = True) -> StochasticRecord:
+        """Every result of the section. ``critical_values=False`` skips the bisection of the
+        class boundaries (the benchmark counts only what R and σc need)."""
+        lo, hi = self.map_range()
+        m = self.build_map(lo, hi)
+        quad = None
+        if "quadrature" in self.methods:
+            m, last, log = self.verify(m, lo, hi)
+        if critical_values:
+            q = self.spec.quadrature
+            m = self._bisect(m, "class", lambda mm: sto.refine_candidates(mm, q.tolerance))
+        if "quadrature" in self.methods:
+            quad = self.quadrature(m, lo, hi, last, log)
+        children = self.children()
+        mc = self.monte_carlo(children) if "monte_carlo" in self.methods else None
+        curve = CriticalCurveRecord(self.curve_means)
+        if quad is not None:
+            quad.critical_variance = self.quadrature_sigma(m, self.means, lo, hi) ** 2
+            curve.variance_quadrature = self.quadrature_sigma(m, self.curve_means, lo, hi) ** 2
+        if mc is not None:
+            nv, n_cells = len(self.variances), len(self.means) * len(self.variances)
+            jmax = int(np.argmax(self.variances))
+            grid_seeds = [children[i * nv + jmax] for i in range(len(self.means))]
+            curve_seeds = [children[n_cells + k] for k in range(len(self.curve_means))]
+            mc.critical_variance = (
+                self.monte_carlo_sigma(m, self.means, grid_seeds, "monte_carlo_sigma_grid") ** 2
+            )
+            curve.variance_monte_carlo = (
+                self.monte_carlo_sigma(m, self.curve_means, curve_seeds, "monte_carlo_sigma_curve")
+                ** 2
+            )
+        return self._record(m, lo, hi, mc, quad, curve)
+
+    def _record(self, m, lo, hi, mc, quad, curve) -> StochasticRecord:
+        symbol, unit = parameter_labels(self.model, self.spec.parameter)
+        status = np.where(np.isfinite(m.lle), st.OK, st.NONFINITE)
+        notes = []
+        failed = mc.n_failed if mc is not None else 0
+        if failed:
+            notes.append(
+                f"{failed} Monte Carlo draws failed or fell outside the valid range of "
+                f"`{self.spec.parameter}`; R, E and STD use the valid draws (n_valid)"
+            )
+        return StochasticRecord(
+            parameter=self.spec.parameter,
+            parameter_symbol=symbol,
+            parameter_unit=unit,
+            lle_unit=f"1/{self.model.time_unit}",
+            distribution=self.spec.distribution,
+            method=self.spec.method,
+            criterion=self.spec.critical_variance.criterion,
+            confidence=self.spec.critical_variance.confidence,
+            r_tolerance=self.spec.critical_variance.r_tolerance,
+            samples=self.spec.samples,
+            seed=self.spec.seed,
+            map_range=np.array([lo, hi]),
+            kernel_calls=int(sum(self.calls.values())),
+            calls_by_phase=dict(self.calls),
+            mean=self.means,
+            variance=self.variances,
+            lle_map=LLEMapRecord(m.values, m.lle, m.motion, m.period, status),
+            critical_values=sto.critical_values(m),
+            curve=curve,
+            monte_carlo=mc,
+            quadrature=quad,
+            failed_draws=failed,
+            notes=notes,
+        )
+
+
+_QUAD_CELL = (
+    "uncovered_mass",
+    "invalid_mass",
+    "map_chaotic_index",
+    "map_lle_mean",
+    "map_lle_std",
+    "chaotic_index",
+    "lle_mean",
+    "lle_std",
+    "ess",
+)
+_QUAD_CI = ("chaotic_index_ci", "lle_mean_ci", "lle_std_ci")
+_DRAW_FIELDS = (("lle", np.nan, float), ("motion", 0, np.int8), ("status", 0, np.int32))
+
+
+def _take(ev: Evaluations, sel) -> Evaluations:
+    return Evaluations(ev.lle[sel], ev.motion[sel], ev.period[sel], ev.status[sel])
+
+
+def _sign_candidates(m: sto.LLEMap, tolerance: float, lo: float, hi: float) -> np.ndarray:
+    """Midpoints of adjacent map points on either side of a chaotic-flag change, wider than
+    ``tolerance`` and inside [lo, hi]: the bisection that the chaotic index needs."""
+    chaotic = m.chaotic
+    v = m.values
+    sel = (chaotic[1:] != chaotic[:-1]) & (np.diff(v) > tolerance)
+    sel &= (v[1:] >= lo) & (v[:-1] <= hi)
+    mid = 0.5 * (v[:-1][sel] + v[1:][sel])
+    return mid[(mid > v[:-1][sel]) & (mid < v[1:][sel])]
+
+
+def mc_sigma_max(
+    kind: str, lower: float | None, mu: float, u_ext: tuple[float, float], chaotic_x: np.ndarray
+) -> float:
+    """Upper end of the σ bracket of the Monte Carlo critical σ of one mean.
+
+    The extreme draws b(σ) = F⁻¹(u_min or u_max; μ, σ²) move away from μ as σ grows. The
+    bracket ends where one of them first reaches a map point the kernel found chaotic, so
+    that the bisection starts from a chaotic end and cannot skip a chaotic window beyond a
+    later stable stretch. NaN when no chaotic map point lies on the side a draw moves to, or
+    when the lower draw would leave the parameter's range first.
+    """
+    above, below = chaotic_x[chaotic_x > mu], chaotic_x[chaotic_x < mu]
+    candidates = []
+    if kind == "truncated_normal":
+        for targets, u, pick in ((above, u_ext[1], np.min), (below, u_ext[0], np.max)):
+            if targets.size:
+                s = _sigma_reaching(kind, lower, mu, u, float(pick(targets)))
+                if np.isfinite(s):
+                    candidates.append(s)
+        return min(candidates) if candidates else float("nan")
+    unit = sto.Distribution(kind, 0.0, 1.0, None)
+    z_lo, z_hi = (float(z) for z in unit.ppf(np.array(u_ext)))
+    if above.size and z_hi > 0:
+        candidates.append((above.min() - mu) / z_hi)
+    if below.size and z_lo < 0:
+        candidates.append((mu - below.max()) / -z_lo)
+    if not candidates:
+        return float("nan")
+    sigma_max = min(candidates)
+    # the lower extreme draw must stay inside the parameter's range (no negative backlash)
+    if lower is not None and z_lo < 0 and mu - sigma_max * -z_lo < lower:
+        return float("nan")
+    return sigma_max
+
+
+def _sigma_reaching(kind: str, lower: float | None, mu: float, u: float, target: float) -> float:
+    """Smallest σ at which the draw F⁻¹(u; μ, σ²) reaches ``target`` (NaN if it never does
+    up to σ = 1e3 |target − μ|); for distributions without a closed form (truncated normal)."""
+
+    def gap(sigma: float) -> float:
+        b = float(sto.Distribution(kind, mu, sigma * sigma, lower).ppf(np.array(u)))
+        return (b - target) if target > mu else (target - b)
+
+    scale = abs(target - mu)
+    grid = scale * np.geomspace(1e-6, 1e3, 200)
+    prev = 0.0
+    for s in grid:
+        if gap(float(s)) >= 0:
+            if prev == 0.0:
+                return float(s)
+            return float(optimize.brentq(gap, prev, float(s), xtol=1e-14 * s))
+        prev = float(s)
+    return float("nan")

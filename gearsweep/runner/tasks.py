@@ -1,0 +1,346 @@
+"""Worker-side tasks: one parameter point, and the task types a run is made of.
+
+Tasks are frozen dataclasses that carry the resolved study and the values to compute (never
+functions: kernels pickle by reference and are loaded in each worker). ``run()`` is called in
+a worker process (or in-process) through :func:`execute` and returns a typed result; it never
+raises for a numerical failure, which becomes a status in the point's record. ``failed()``
+gives the result to record when the task could not be run at all (its worker died each try).
+Tasks whose results go to the stochastic journal have a ``task_id`` derived from their
+content, so that a resumed run finds them again.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import time
+import traceback
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+import gearsweep.runner.interrupt as interrupt
+from gearsweep.analysis.classify import classify, is_chaotic
+from gearsweep.config import Params, Solver, Study
+from gearsweep.models import Model, get_model
+from gearsweep.records import HistoryRecord, PointRecord
+from gearsweep.solvers import status as st
+from gearsweep.solvers.point import integrate
+
+#: most samples kept per time history of a ``points:`` entry
+HISTORY_SAMPLES = 50_000
+
+
+def history_stride(solver: Solver) -> int:
+    """Integration steps between two kept samples of a time history."""
+    return max(1, math.ceil(solver.periods * solver.steps_per_period / HISTORY_SAMPLES))
+
+
+def history_length(solver: Solver) -> int:
+    """Samples a kept time history holds."""
+    return (solver.periods * solver.steps_per_period) // history_stride(solver)
+
+
+def _failed_record(model: Model, study: Study, status: int, message: str) -> PointRecord:
+    k = study.analysis.lyapunov.exponents
+    n_obs = len(study.analysis.poincare.observables)
+    return PointRecord(
+        status=status,
+        status_message=message,
+        lyapunov=np.full(k, np.nan),
+        poincare=np.empty((0, n_obs)),
+        rms=np.full(n_obs, np.nan),
+        final_state=np.full(model.dim, np.nan),
+        n_events=0,
+        motion=0,
+        period=0,
+        forcing_period=float("nan"),
+        steps_per_period=0,
+    )
+
+
+def compute_point(
+    model: Model,
+    study: Study,
+    params: dict,
+    solver: Solver,
+    y0: np.ndarray | None,
+    history: bool = False,
+) -> tuple[PointRecord, np.ndarray | None, np.ndarray | None]:
+    """Integrate and classify one point; never raises for a numerical failure.
+
+    Parameters
+    ----------
+    params : the model parameters (plain dict, defaults filled)
+    solver : the solver settings of this point
+    y0 : (dim,) start state, or None for ``solver.initial_state`` / the model's default
+    history : also return the time history (t (T,), state (T, dim))
+
+    Returns
+    -------
+    (record, t, state); t and state are None without ``history``
+    """
+    analysis = study.analysis
+    obs_index = [model.observables.index(o) for o in analysis.poincare.observables]
+    t0 = time.perf_counter()
+    try:
+        if y0 is None:
+            init = solver.initial_state
+            y0 = (
+                np.asarray(init, float) if init is not None else model.default_initial_state(params)
+            )
+        period = float(model.period(params))
+        stride = history_stride(solver) if history else 0
+        res = integrate(
+            model,
+            model.pack(params),
+            period,
+            model.periodic_excitation(params),
+            y0,
+            steps_per_period=solver.steps_per_period,
+            transient_periods=solver.transient_periods,
+            periods=solver.periods,
+            exponents=analysis.lyapunov.exponents,
+            observables=obs_index,
+            max_poincare=analysis.poincare.max_points,
+            rms=analysis.rms,
+            locate=solver.locate_switching,
+            max_switches=solver.max_switches_per_step,
+            history_stride=stride,
+        )
+        cl = analysis.classify
+        lle = float(res.lyapunov[0]) if res.lyapunov.size else float("nan")
+        motion, found = classify(
+            res.status, lle, res.poincare, cl.period_tolerance, cl.max_period, cl.lle_zero_tolerance
+        )
+        record = PointRecord(
+            status=res.status,
+            status_message="" if res.status == st.OK else res.message,
+            lyapunov=res.lyapunov,
+            poincare=res.poincare,
+            rms=res.rms,
+            final_state=res.final_state,
+            n_events=res.n_events,
+            motion=motion,
+            period=found,
+            forcing_period=period,
+            steps_per_period=solver.steps_per_period,
+        )
+        t = state = None
+        if history:
+            h = period / solver.steps_per_period
+            n = res.history.shape[0]
+            t = solver.transient_periods * period + (np.arange(n) + 1) * stride * h
+            state = res.history
+    except Exception as exc:  # a bug or a bad value: record it, keep the study going
+        last = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        record = _failed_record(model, study, st.EXCEPTION, last)
+        t, state = (np.empty(0), np.empty((0, model.dim))) if history else (None, None)
+    record.compute_s = time.perf_counter() - t0
+    return record, t, state
+
+
+def execute(task):
+    """Run one task (the function that worker processes call)."""
+    return task.run()
+
+
+# ------------------------------------------------------------------------------ sweep tasks
+
+
+@dataclass
+class SegmentResult:
+    """Records of consecutive points of one sweep line."""
+
+    line: str
+    indices: tuple[int, ...]
+    records: list[PointRecord]
+
+    def last_state(self) -> np.ndarray | None:
+        """Final state of the last point, None if it failed (a continuation then restarts
+        from the study's initial state)."""
+        last = self.records[-1]
+        return last.final_state if last.ok else None
+
+
+@dataclass(frozen=True)
+class SweepSegment:
+    """Points of one sweep line. Independent points each start from the study's initial
+    state; a continuation segment starts from ``y_start`` (None: the initial state) and each
+    further point from the previous one's final state (seed 002)."""
+
+    study: Study
+    line: str
+    indices: tuple[int, ...]
+    values: tuple[float, ...]
+    continuation: bool = False
+    y_start: tuple[float, ...] | None = None
+
+    def run(self) -> SegmentResult:
+        model = get_model(self.study.model.name)
+        parameter = self.study.sweep.parameter
+        y0 = None if self.y_start is None else np.asarray(self.y_start, float)
+        records = []
+        for value in self.values:
+            interrupt.check()
+            params, solver = self.study.point_settings(parameter, value)
+            record, _, _ = compute_point(model, self.study, params, solver, y0)
+            records.append(record)
+            if self.continuation:
+                y0 = record.final_state if record.ok else None
+        return SegmentResult(self.line, self.indices, records)
+
+    def failed(self, message: str) -> SegmentResult:
+        model = get_model(self.study.model.name)
+        rec = [_failed_record(model, self.study, st.WORKER_LOST, message) for _ in self.values]
+        return SegmentResult(self.line, self.indices, rec)
+
+
+@dataclass(frozen=True)
+class KeptHistory:
+    """One ``points:`` entry: a single parameter set with its time history kept."""
+
+    study: Study
+    index: int
+    overrides: Params
+
+    def _params(self) -> dict:
+        params = self.study.model.params.as_dict()
+        params.update(self.overrides.as_dict())
+        return params
+
+    def run(self) -> HistoryRecord:
+        interrupt.check()
+        model = get_model(self.study.model.name)
+        params = self._params()
+        record, t, state = compute_point(model, self.study, params, self.study.solver, None, True)
+        return HistoryRecord(self.index, params, record, t, state)
+
+    def failed(self, message: str) -> HistoryRecord:
+        model = get_model(self.study.model.name)
+        record = _failed_record(model, self.study, st.WORKER_LOST, message)
+        return HistoryRecord(
+            self.index, self._params(), record, np.empty(0), np.empty((0, model.dim))
+        )
+
+
+# ------------------------------------------------------------------------------ stochastic
+
+
+@dataclass
+class Evaluations:
+    """LLE, motion, period and status of independent points, (k,) each, in task order."""
+
+    lle: np.ndarray
+    motion: np.ndarray
+    period: np.ndarray
+    status: np.ndarray
+
+    @property
+    def chaotic(self) -> np.ndarray:
+        return is_chaotic(self.motion)
+
+    @classmethod
+    def concatenate(cls, parts: list[Evaluations]) -> Evaluations:
+        if not parts:
+            return cls(
+                np.empty(0), np.empty(0, np.int8), np.empty(0, np.int32), np.empty(0, np.int32)
+            )
+        names = [f.name for f in fields(cls)]
+        return cls(*(np.concatenate([getattr(p, k) for p in parts]) for k in names))
+
+
+def _digest(*parts) -> str:
+    h = hashlib.sha1()
+    for part in parts:
+        h.update(part.tobytes() if isinstance(part, np.ndarray) else repr(part).encode())
+    return h.hexdigest()[:20]
+
+
+@dataclass(frozen=True)
+class EvaluateValues:
+    """Independent points at ``values`` of ``parameter`` from the study's initial state (a
+    gear pair of the batch starts from rest): the stochastic study's kernel calls."""
+
+    study: Study
+    parameter: str
+    values: tuple[float, ...]
+
+    @property
+    def task_id(self) -> str:
+        return "values-" + _digest(self.parameter, np.asarray(self.values, float))
+
+    def run(self) -> Evaluations:
+        return evaluate(self.study, self.parameter, self.values)
+
+    def failed(self, message: str) -> Evaluations:
+        n = len(self.values)
+        return Evaluations(
+            np.full(n, np.nan),
+            np.zeros(n, np.int8),
+            np.zeros(n, np.int32),
+            np.full(n, st.WORKER_LOST, np.int32),
+        )
+
+
+def evaluate(study: Study, parameter: str, values) -> Evaluations:
+    """LLE (NaN where failed), motion, period and status at each of ``values``."""
+    model = get_model(study.model.name)
+    n = len(values)
+    out = Evaluations(
+        np.empty(n), np.empty(n, np.int8), np.empty(n, np.int32), np.empty(n, np.int32)
+    )
+    for i, value in enumerate(values):
+        interrupt.check()
+        params, solver = study.point_settings(parameter, value)
+        record, _, _ = compute_point(model, study, params, solver, None)
+        out.lle[i] = record.lle
+        out.motion[i], out.period[i], out.status[i] = record.motion, record.period, record.status
+    return out
+
+
+@dataclass
+class SigmaResult:
+    """Critical σ of one mean by Monte Carlo (NaN: not reached) and the kernel calls it took."""
+
+    sigma: float
+    calls: int
+
+
+@dataclass(frozen=True)
+class CriticalSigma:
+    """Monte Carlo critical σ of one mean: bisection with common random numbers on the
+    extreme draws (:func:`gearsweep.analysis.stochastic.critical_sigma_common_draws`)."""
+
+    study: Study
+    parameter: str
+    kind: str
+    mean: float
+    u_extremes: tuple[float, float]
+    sigma_max: float
+    lower: float | None
+
+    @property
+    def task_id(self) -> str:
+        return "sigma-" + _digest(
+            self.parameter, self.kind, self.mean, self.u_extremes, self.sigma_max, self.lower
+        )
+
+    def run(self) -> SigmaResult:
+        from gearsweep.analysis.stochastic import critical_sigma_common_draws
+
+        calls = [0]
+
+        def chaotic(values: np.ndarray) -> np.ndarray:
+            calls[0] += len(values)
+            return evaluate(self.study, self.parameter, [float(v) for v in values]).chaotic
+
+        if not self.sigma_max > 0:  # also NaN: no chaotic map point to bracket with
+            return SigmaResult(float("nan"), 0)
+        sigma = critical_sigma_common_draws(
+            chaotic, np.asarray(self.u_extremes), self.kind, self.mean, self.sigma_max, self.lower
+        )
+        return SigmaResult(float(sigma), calls[0])
+
+    def failed(self, message: str) -> SigmaResult:
+        return SigmaResult(float("nan"), 0)

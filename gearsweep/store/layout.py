@@ -1,0 +1,711 @@
+"""The store layout, defined once, as data.
+
+Every dataset of a store is one :class:`DatasetSpec`: its path inside its group, dtype,
+dimension names (sizes come from the study), units (literal, or a ``{placeholder}`` filled
+from the model: parameter, observable, state and time units), description, and the attribute
+of a record in :mod:`gearsweep.records` that it holds (``source``). The writer creates and
+fills datasets from these specs, the readers read records back through them, and
+``docs/store.md`` is generated from them (:func:`gearsweep.store.docs.store_reference`), with a
+test that fails when the document and this module drift apart.
+
+Groups
+------
+``ROOT``            root attributes of the file (SPEC.md, "Result store")
+``SWEEP_LINE``      ``/sweep/<line>``: one sweep line, one row per swept value
+``KEPT_POINT``      ``/points/<i>``: one ``points:`` entry with its time history
+``RUN``             ``/run``: bookkeeping of an interrupted and resumed run
+``STOCHASTIC``      ``/stochastic``: the stochastic study (seed 000 §3)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+#: Store schema version. Version 2: layout as data, fixed-length status messages, per-line
+#: units and forcing periods, per-draw status of Monte Carlo, verified quadrature.
+SCHEMA_VERSION = 2
+
+NAN = math.nan
+
+#: fixed byte length of a status message (UTF-8, truncated): rows are written in place
+MESSAGE_BYTES = 256
+#: fixed byte length of a name in a dimension-scale dataset (observables, state components)
+NAME_BYTES = 64
+
+
+@dataclass(frozen=True)
+class DatasetSpec:
+    """One dataset.
+
+    Attributes
+    ----------
+    path : path inside its group (``"poincare"``, ``"samples/lle"``)
+    dtype : numpy dtype string (``"f8"``, ``"i1"``, ``"S256"`` …)
+    dims : dimension names; the first is the row axis of a ``row`` dataset
+    units : units, or a template such as ``"{parameter_unit}"`` filled per group
+    description : one line, written as the ``description`` attribute
+    source : dotted attribute of the group's record that the dataset holds (None: ``value``)
+    role : ``"row"`` written per point (sweep lines) or whole (other groups); ``"static"``
+        written when the group is created (coordinates); ``"done"`` the completion flag,
+        written last
+    fill : value of not-yet-written entries
+    codes : ``"motion"`` or ``"status"``: the dataset carries that code table as attribute
+    when : for optional datasets, the condition under which they exist (see ``CONDITIONS``)
+    scale : the dataset is the HDF5 dimension scale of its (single) dimension
+    value : constant content of a static dataset without source (e.g. ``("low", "high")``)
+    """
+
+    path: str
+    dtype: str
+    dims: tuple[str, ...]
+    units: str
+    description: str
+    source: str | None = None
+    role: str = "row"
+    fill: Any = 0
+    codes: str | None = None
+    when: str | None = None
+    scale: bool = False
+    value: tuple | None = None
+
+    @property
+    def name(self) -> str:
+        return self.path.rsplit("/", 1)[-1]
+
+
+@dataclass(frozen=True)
+class AttrSpec:
+    """One attribute: ``kind`` is str, int, float, bool, floats (1-D array) or json."""
+
+    name: str
+    kind: str
+    description: str
+    source: str | None = None
+
+
+@dataclass(frozen=True)
+class GroupSpec:
+    """A group of the store: its path (``{line}``, ``{index}`` placeholders), datasets and
+    attributes."""
+
+    path: str
+    description: str
+    datasets: tuple[DatasetSpec, ...]
+    attrs: tuple[AttrSpec, ...] = field(default_factory=tuple)
+
+    def dataset(self, path: str) -> DatasetSpec:
+        for spec in self.datasets:
+            if spec.path == path:
+                return spec
+        raise KeyError(path)
+
+    @property
+    def rows(self) -> tuple[DatasetSpec, ...]:
+        return tuple(d for d in self.datasets if d.role == "row")
+
+
+def _f(path, dims, units, description, source=None, **kw) -> DatasetSpec:
+    """A float64 dataset, NaN where not written."""
+    kw.setdefault("fill", NAN)
+    return DatasetSpec(path, "f8", dims, units, description, source, **kw)
+
+
+def _i(path, dtype, dims, units, description, source=None, **kw) -> DatasetSpec:
+    return DatasetSpec(path, dtype, dims, units, description, source, **kw)
+
+
+ROOT = GroupSpec(
+    "",
+    "root of the store file: what was run, by what, when",
+    (),
+    (
+        AttrSpec("gearsweep_version", "str", "version of gearsweep that wrote the store"),
+        AttrSpec("schema_version", "int", "layout version (this document)"),
+        AttrSpec("study", "str", "the study's name (`study:` of the study file)"),
+        AttrSpec("model", "str", "registry name of the model"),
+        AttrSpec("model_title", "str", "one-line description of the model and its source paper"),
+        AttrSpec("config_yaml", "str", "the resolved study file, verbatim (defaults filled in)"),
+        AttrSpec("created", "str", "UTC time the run started (ISO 8601)"),
+        AttrSpec("elapsed_s", "float", "wall time of the run, all resumes together, s"),
+        AttrSpec("command", "str", "the command line that ran the study"),
+        AttrSpec("complete", "bool", "every point and the stochastic study are done"),
+        AttrSpec("versions", "json", "versions of Python, numpy, scipy, numba, h5py"),
+        AttrSpec("derived_params", "json", "values the model derived from the parameters"),
+        AttrSpec("jobs", "int", "worker processes asked for"),
+        AttrSpec("jobs_used", "int", "worker processes used (1: in-process)"),
+        AttrSpec("backend", "str", "loky or dask"),
+        AttrSpec("resumes", "int", "times the run was resumed after an interruption"),
+    ),
+)
+
+_LINE_ATTRS = (
+    AttrSpec("parameter", "str", "swept parameter (a model parameter or `solver.<key>`)"),
+    AttrSpec("parameter_symbol", "str", "its symbol in figures (e.g. b)"),
+    AttrSpec("parameter_unit", "str", "its unit ('-' for dimensionless)"),
+    AttrSpec("direction", "str", "independent, forward or backward"),
+    AttrSpec("observable_symbols", "json", "symbol of each observable (e.g. λ)"),
+    AttrSpec("observable_units", "json", "unit of each observable"),
+    AttrSpec("state_units", "json", "unit of each state component"),
+    AttrSpec("time_unit", "str", "unit of the model's time (e.g. τ = ω_n t)"),
+    AttrSpec("lle_unit", "str", "unit of the Lyapunov exponents (1 / time unit)"),
+)
+
+SWEEP_LINE = GroupSpec(
+    "sweep/{line}",
+    "one sweep line; `<line>` is independent, forward or backward. Every dataset has one row "
+    "per swept value, in sweep order",
+    (
+        _f(
+            "values",
+            ("values",),
+            "{parameter_unit}",
+            "swept values, in sweep order",
+            role="static",
+            scale=True,
+        ),
+        _i(
+            "sample",
+            "i4",
+            ("sample",),
+            "-",
+            "index of a stroboscopic sample, oldest first",
+            role="static",
+            scale=True,
+        ),
+        _i(
+            "observable",
+            f"S{NAME_BYTES}",
+            ("observable",),
+            "-",
+            "observable names",
+            role="static",
+            scale=True,
+        ),
+        _i(
+            "exponent",
+            "i4",
+            ("exponent",),
+            "-",
+            "rank of a Lyapunov exponent (1 = largest)",
+            role="static",
+            scale=True,
+        ),
+        _i(
+            "state",
+            f"S{NAME_BYTES}",
+            ("state",),
+            "-",
+            "state component names",
+            role="static",
+            scale=True,
+        ),
+        _f(
+            "poincare",
+            ("values", "sample", "observable"),
+            "{observable_units}",
+            "stroboscopic samples at the forcing period after the transient, last analysed "
+            "periods, NaN-padded",
+            "poincare",
+        ),
+        _f(
+            "lyapunov",
+            ("values", "exponent"),
+            "{lle_unit}",
+            "leading Lyapunov exponents per unit model time",
+            "lyapunov",
+        ),
+        _f(
+            "rms",
+            ("values", "observable"),
+            "{observable_units}",
+            "RMS of each observable over the analysed periods",
+            "rms",
+        ),
+        _i(
+            "motion",
+            "i1",
+            ("values",),
+            "-",
+            "motion class code (attribute motion_codes)",
+            "motion",
+            codes="motion",
+        ),
+        _i(
+            "period",
+            "i4",
+            ("values",),
+            "forcing periods",
+            "detected period, 0 where none",
+            "period",
+        ),
+        _i(
+            "status",
+            "i4",
+            ("values",),
+            "-",
+            "0 ok, else a failure code (attribute status_codes)",
+            "status",
+            codes="status",
+        ),
+        _i(
+            "status_message",
+            f"S{MESSAGE_BYTES}",
+            ("values",),
+            "-",
+            "failure message, UTF-8 ('' if ok)",
+            "status_message",
+            fill=b"",
+        ),
+        _f(
+            "final_state",
+            ("values", "state"),
+            "{state_units}",
+            "state at the end of the run (seeds continuation and resumes)",
+            "final_state",
+        ),
+        _i(
+            "n_events",
+            "i8",
+            ("values",),
+            "-",
+            "switching crossings located by the integrator",
+            "n_events",
+        ),
+        _f(
+            "forcing_period",
+            ("values",),
+            "{time_unit}",
+            "forcing period T of the point (the Poincaré sampling interval)",
+            "forcing_period",
+        ),
+        _i(
+            "steps_per_period",
+            "i4",
+            ("values",),
+            "-",
+            "integration steps per forcing period",
+            "steps_per_period",
+        ),
+        _f("compute_s", ("values",), "s", "wall time of the point in its worker", "compute_s"),
+        _i(
+            "done",
+            "u1",
+            ("values",),
+            "-",
+            "1 once the row is computed and written (written last)",
+            role="done",
+        ),
+    ),
+    _LINE_ATTRS,
+)
+
+KEPT_POINT = GroupSpec(
+    "points/{index}",
+    "one `points:` entry of the study file: a single parameter set with its time history",
+    (
+        _i(
+            "component",
+            f"S{NAME_BYTES}",
+            ("component",),
+            "-",
+            "state component names",
+            role="static",
+            scale=True,
+        ),
+        _f(
+            "t",
+            ("history",),
+            "{time_unit}",
+            "sample times of the kept history (NaN after n_samples)",
+            "t",
+        ),
+        _f(
+            "state", ("history", "component"), "{state_units}", "state at the sample times", "state"
+        ),
+        _i("n_samples", "i8", (), "-", "samples of the history that were recorded", "n_samples"),
+        _f("lyapunov", ("exponent",), "{lle_unit}", "leading Lyapunov exponents", "point.lyapunov"),
+        _i(
+            "motion",
+            "i1",
+            (),
+            "-",
+            "motion class code (attribute motion_codes)",
+            "point.motion",
+            codes="motion",
+        ),
+        _i("period", "i4", (), "forcing periods", "detected period, 0 where none", "point.period"),
+        _i("status", "i4", (), "-", "0 ok, else a failure code", "point.status", codes="status"),
+        _i(
+            "status_message",
+            f"S{MESSAGE_BYTES}",
+            (),
+            "-",
+            "failure message ('' if ok)",
+            "point.status_message",
+            fill=b"",
+        ),
+        _f("final_state", ("component",), "{state_units}", "state at the end", "point.final_state"),
+        _i("n_events", "i8", (), "-", "switching crossings located", "point.n_events"),
+        _f("forcing_period", (), "{time_unit}", "forcing period T", "point.forcing_period"),
+        _i(
+            "steps_per_period",
+            "i4",
+            (),
+            "-",
+            "integration steps per forcing period",
+            "point.steps_per_period",
+        ),
+        _f("compute_s", (), "s", "wall time in the worker", "point.compute_s"),
+        _i("done", "u1", (), "-", "1 once computed and written (written last)", role="done"),
+    ),
+    (
+        AttrSpec("params", "json", "the model parameters of this point (all of them)"),
+        AttrSpec("overrides", "json", "the entry as written under `points:`"),
+        AttrSpec("time_unit", "str", "unit of the model's time"),
+        AttrSpec("lle_unit", "str", "unit of the Lyapunov exponents"),
+        AttrSpec("state_units", "json", "unit of each state component"),
+    ),
+)
+
+RUN = GroupSpec(
+    "run",
+    "bookkeeping of the run while it is incomplete (copied into the root attributes at the end)",
+    (
+        _f("elapsed_s", (), "s", "wall time spent so far, all sessions", "elapsed_s", fill=0.0),
+        _i("resumes", "i4", (), "-", "times the run was resumed", "resumes"),
+    ),
+)
+
+_P = "{parameter_unit}"
+_V = "({parameter_unit})²"
+_L = "{lle_unit}"
+
+
+def _stats(prefix: str, source: str, when: str | None, method: str) -> tuple[DatasetSpec, ...]:
+    """The per-cell statistics of one method (R, E[LLE], STD[LLE] with intervals, σc²)."""
+    mv, mvb = ("mean", "variance"), ("mean", "variance", "bound")
+    return (
+        _f(
+            prefix + "chaotic_index",
+            mv,
+            "%",
+            f"R: share of chaotic pairs ({method})",
+            f"{source}.chaotic_index",
+            when=when,
+        ),
+        _f(
+            prefix + "chaotic_index_ci",
+            mvb,
+            "%",
+            f"interval of R at the study's confidence ({method})",
+            f"{source}.chaotic_index_ci",
+            when=when,
+        ),
+        _f(prefix + "lle_mean", mv, _L, f"E[LLE] ({method})", f"{source}.lle_mean", when=when),
+        _f(
+            prefix + "lle_mean_ci",
+            mvb,
+            _L,
+            f"interval of E[LLE] ({method})",
+            f"{source}.lle_mean_ci",
+            when=when,
+        ),
+        _f(prefix + "lle_std", mv, _L, f"STD[LLE] ({method})", f"{source}.lle_std", when=when),
+        _f(
+            prefix + "lle_std_ci",
+            mvb,
+            _L,
+            f"interval of STD[LLE] ({method})",
+            f"{source}.lle_std_ci",
+            when=when,
+        ),
+        _f(
+            prefix + "critical_variance",
+            ("mean",),
+            _V,
+            f"σc² per mean ({method}; NaN: not reached)",
+            f"{source}.critical_variance",
+            when=when,
+        ),
+    )
+
+
+_Q = "quadrature."
+_QV = "quadrature/verification/"
+
+STOCHASTIC = GroupSpec(
+    "stochastic",
+    "the stochastic study (seed 000 §3). The SPEC paths (`chaotic_index`, `lle_mean`, …) hold "
+    "the primary method: Monte Carlo when it ran, else quadrature; with `method: both` the "
+    "quadrature's statistics are under `quadrature/`",
+    (
+        _f("mean", ("mean",), _P, "means μ of the random parameter", "mean", scale=True),
+        _f("variance", ("variance",), _V, "variances σ²", "variance", scale=True),
+        _i(
+            "bound",
+            "S8",
+            ("bound",),
+            "-",
+            "ends of an interval",
+            value=(b"low", b"high"),
+            scale=True,
+        ),
+        *_stats("", "primary", None, "primary method"),
+        _i(
+            "n_valid",
+            "i8",
+            ("mean", "variance"),
+            "-",
+            "draws that computed and lie inside the parameter's range (Monte Carlo)",
+            "monte_carlo.n_valid",
+            when="monte_carlo",
+        ),
+        _f(
+            "samples/values",
+            ("mean", "variance", "draw"),
+            _P,
+            "drawn parameter values",
+            "monte_carlo.sample_values",
+            when="monte_carlo",
+        ),
+        _f(
+            "samples/lle",
+            ("mean", "variance", "draw"),
+            _L,
+            "LLE of each draw (NaN: failed)",
+            "monte_carlo.sample_lle",
+            when="monte_carlo",
+        ),
+        _i(
+            "samples/motion",
+            "i1",
+            ("mean", "variance", "draw"),
+            "-",
+            "motion class of each draw",
+            "monte_carlo.sample_motion",
+            codes="motion",
+            when="monte_carlo",
+        ),
+        _i(
+            "samples/status",
+            "i4",
+            ("mean", "variance", "draw"),
+            "-",
+            "status of each draw (0 ok; see status_codes)",
+            "monte_carlo.sample_status",
+            codes="status",
+            when="monte_carlo",
+        ),
+        *_stats("quadrature/", "quadrature", "both", "quadrature"),
+        _f(
+            "quadrature/map_chaotic_index",
+            ("mean", "variance"),
+            "%",
+            "R of the map alone, before the verification correction",
+            _Q + "map_chaotic_index",
+            when="quadrature",
+        ),
+        _f(
+            "quadrature/map_lle_mean",
+            ("mean", "variance"),
+            _L,
+            "E[LLE] of the map alone",
+            _Q + "map_lle_mean",
+            when="quadrature",
+        ),
+        _f(
+            "quadrature/map_lle_std",
+            ("mean", "variance"),
+            _L,
+            "STD[LLE] of the map alone",
+            _Q + "map_lle_std",
+            when="quadrature",
+        ),
+        _f(
+            "quadrature/uncovered_mass",
+            ("mean", "variance"),
+            "-",
+            "probability outside the map but inside the valid range (not integrated)",
+            _Q + "uncovered_mass",
+            when="quadrature",
+        ),
+        _f(
+            "quadrature/invalid_mass",
+            ("mean", "variance"),
+            "-",
+            "probability outside the "
+            "parameter's valid range (e.g. negative backlash; excluded, as Monte Carlo "
+            "excludes such draws)",
+            _Q + "invalid_mass",
+            when="quadrature",
+        ),
+        _f(
+            "quadrature/ess",
+            ("mean", "variance"),
+            "-",
+            "effective number of verification draws of the cell",
+            _Q + "ess",
+            when="quadrature",
+        ),
+        _i(
+            "quadrature/verification_rounds",
+            "i4",
+            ("mean",),
+            "-",
+            "verification rounds of each mean",
+            _Q + "verification_rounds",
+            when="quadrature",
+        ),
+        _i(
+            "quadrature/disagreements",
+            "i8",
+            ("mean",),
+            "-",
+            "verification draws that disagreed with the map, all rounds",
+            _Q + "disagreements",
+            when="quadrature",
+        ),
+        _f(
+            _QV + "values",
+            ("check",),
+            _P,
+            "verification draws",
+            _Q + "verification_values",
+            when="quadrature",
+        ),
+        _f(_QV + "lle", ("check",), _L, "their LLE", _Q + "verification_lle", when="quadrature"),
+        _i(
+            _QV + "motion",
+            "i1",
+            ("check",),
+            "-",
+            "their motion class",
+            _Q + "verification_motion",
+            codes="motion",
+            when="quadrature",
+        ),
+        _i(
+            _QV + "period",
+            "i4",
+            ("check",),
+            "forcing periods",
+            "their period",
+            _Q + "verification_period",
+            when="quadrature",
+        ),
+        _i(
+            _QV + "status",
+            "i4",
+            ("check",),
+            "-",
+            "their status",
+            _Q + "verification_status",
+            codes="status",
+            when="quadrature",
+        ),
+        _i(
+            _QV + "mean_index",
+            "i4",
+            ("check",),
+            "-",
+            "index of the mean they verify",
+            _Q + "verification_mean_index",
+            when="quadrature",
+        ),
+        _i(
+            _QV + "round",
+            "i4",
+            ("check",),
+            "-",
+            "verification round (1, 2, …)",
+            _Q + "verification_round",
+            when="quadrature",
+        ),
+        _i(
+            _QV + "disagree",
+            "u1",
+            ("check",),
+            "-",
+            "1 where the draw disagreed with the map of its round",
+            _Q + "verification_disagree",
+            when="quadrature",
+        ),
+        _f("map/values", ("map",), _P, "LLE map: parameter values (ascending)", "lle_map.values"),
+        _f("map/lle", ("map",), _L, "LLE map: largest Lyapunov exponent", "lle_map.lle"),
+        _i(
+            "map/motion",
+            "i1",
+            ("map",),
+            "-",
+            "LLE map: motion class",
+            "lle_map.motion",
+            codes="motion",
+        ),
+        _i("map/period", "i4", ("map",), "forcing periods", "LLE map: period", "lle_map.period"),
+        _i("map/status", "i4", ("map",), "-", "LLE map: status", "lle_map.status", codes="status"),
+        _f(
+            "critical_values",
+            ("critical",),
+            _P,
+            "parameter values where the motion class changes (boundaries of the stable intervals)",
+            "critical_values",
+        ),
+        _f("critical_curve/mean", ("curve",), _P, "means of the σc²(μ) curve", "curve.mean"),
+        _f(
+            "critical_curve/variance_monte_carlo",
+            ("curve",),
+            _V,
+            "σc²(μ), Monte Carlo (NaN: not reached)",
+            "curve.variance_monte_carlo",
+            when="monte_carlo",
+        ),
+        _f(
+            "critical_curve/variance_quadrature",
+            ("curve",),
+            _V,
+            "σc²(μ), quadrature (NaN: not reached)",
+            "curve.variance_quadrature",
+            when="quadrature",
+        ),
+    ),
+    (
+        AttrSpec("parameter", "str", "the random parameter", "parameter"),
+        AttrSpec("parameter_symbol", "str", "its symbol", "parameter_symbol"),
+        AttrSpec("parameter_unit", "str", "its unit", "parameter_unit"),
+        AttrSpec("lle_unit", "str", "unit of the Lyapunov exponents", "lle_unit"),
+        AttrSpec("distribution", "str", "normal, truncated_normal or uniform", "distribution"),
+        AttrSpec("method", "str", "monte_carlo, quadrature or both", "method"),
+        AttrSpec("primary_method", "str", "the method at the SPEC paths", "primary_method"),
+        AttrSpec("criterion", "str", "critical-variance criterion", "criterion"),
+        AttrSpec("confidence", "float", "confidence of every interval", "confidence"),
+        AttrSpec(
+            "r_tolerance",
+            "float",
+            "quadrature σc: level of R that counts as reached",
+            "r_tolerance",
+        ),
+        AttrSpec("samples", "int", "Monte Carlo draws per cell", "samples"),
+        AttrSpec("seed", "int", "root of the SeedSequence of every draw", "seed"),
+        AttrSpec("map_range", "floats", "range of the LLE map", "map_range"),
+        AttrSpec("kernel_calls", "int", "kernel calls of the stochastic study", "kernel_calls"),
+        AttrSpec("calls_by_phase", "json", "kernel calls per phase", "calls_by_phase"),
+        AttrSpec(
+            "failed_draws",
+            "int",
+            "Monte Carlo draws that failed or fell outside the parameter's range",
+            "failed_draws",
+        ),
+        AttrSpec("notes", "json", "what a reader of the numbers should know", "notes"),
+    ),
+)
+
+#: conditions of optional stochastic datasets, on a StochasticRecord
+CONDITIONS = {
+    "monte_carlo": lambda r: r.monte_carlo is not None,
+    "quadrature": lambda r: r.quadrature is not None,
+    "both": lambda r: r.monte_carlo is not None and r.quadrature is not None,
+}
+
+GROUPS = (ROOT, SWEEP_LINE, KEPT_POINT, RUN, STOCHASTIC)

@@ -1,0 +1,366 @@
+"""Typed readers of stores: the only way plots, tables and the command line see a store.
+
+:func:`open_store` opens a finished store, or the ``.partial`` store of an unfinished run
+(named directly, or found beside the final name), checks the schema version, and returns a
+:class:`StoreReader` whose methods return typed records: :class:`StoreHeader`,
+:class:`LineData` per sweep line, :class:`KeptPoint` per ``points:`` entry and a
+:class:`~gearsweep.records.StochasticRecord`. Fields are named after the layout's datasets and
+attributes (:mod:`gearsweep.store.layout`); a test checks that the two agree.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from gearsweep import __version__
+from gearsweep.analysis.classify import MOTION_NAMES, is_chaotic
+from gearsweep.records import (
+    CriticalCurveRecord,
+    LLEMapRecord,
+    MonteCarloRecord,
+    QuadratureRecord,
+    StochasticRecord,
+)
+from gearsweep.solvers.status import MESSAGES
+from gearsweep.store.journal import count_records
+from gearsweep.store.layout import (
+    KEPT_POINT,
+    ROOT,
+    RUN,
+    SCHEMA_VERSION,
+    STOCHASTIC,
+    SWEEP_LINE,
+    AttrSpec,
+    DatasetSpec,
+)
+from gearsweep.store.paths import journal_path, partial_path
+
+#: schema versions this gearsweep reads (older ones are refused with what to do)
+READABLE_SCHEMAS = (SCHEMA_VERSION,)
+
+
+class StoreError(Exception):
+    """A store that cannot be read or written (the message says why and what to do)."""
+
+
+def code_tables() -> dict[str, str]:
+    """The code tables stored beside code datasets (JSON: code -> name or message)."""
+    return {
+        "motion": json.dumps({str(k): v for k, v in MOTION_NAMES.items()}),
+        "status": json.dumps({str(k): v for k, v in MESSAGES.items()}),
+    }
+
+
+# ------------------------------------------------------------------------------ records
+
+
+@dataclass
+class StoreHeader:
+    """Root attributes (see the layout's ``ROOT``), plus where the store is and whether it is
+    the partial store of an unfinished run."""
+
+    path: Path
+    partial: bool
+    gearsweep_version: str
+    schema_version: int
+    study: str
+    model: str
+    model_title: str
+    config_yaml: str
+    created: str
+    elapsed_s: float
+    command: str
+    complete: bool
+    versions: dict
+    derived_params: dict
+    jobs: int
+    jobs_used: int
+    backend: str
+    resumes: int
+    journal_records: int = 0
+
+
+@dataclass
+class LineData:
+    """One sweep line ``/sweep/<name>``: every dataset of the layout's ``SWEEP_LINE`` (rows in
+    sweep order) and its attributes. Rows not yet computed (``done`` False) hold fill values."""
+
+    name: str
+    values: np.ndarray
+    sample: np.ndarray
+    observable: list[str]
+    exponent: np.ndarray
+    state: list[str]
+    poincare: np.ndarray
+    lyapunov: np.ndarray
+    rms: np.ndarray
+    motion: np.ndarray
+    period: np.ndarray
+    status: np.ndarray
+    status_message: list[str]
+    final_state: np.ndarray
+    n_events: np.ndarray
+    forcing_period: np.ndarray
+    steps_per_period: np.ndarray
+    compute_s: np.ndarray
+    done: np.ndarray
+    parameter: str
+    parameter_symbol: str
+    parameter_unit: str
+    direction: str
+    observable_symbols: list[str]
+    observable_units: list[str]
+    state_units: list[str]
+    time_unit: str
+    lle_unit: str
+
+    @property
+    def n(self) -> int:
+        return int(self.values.shape[0])
+
+    @property
+    def order(self) -> np.ndarray:
+        """Indices that sort the rows by parameter value."""
+        return np.argsort(self.values, kind="stable")
+
+    @property
+    def failed(self) -> np.ndarray:
+        """(n,) computed rows with a non-zero status."""
+        return self.done & (self.status != 0)
+
+    @property
+    def chaotic(self) -> np.ndarray:
+        """(n,) computed rows classified chaotic (the one definition of chaos)."""
+        return self.done & is_chaotic(self.motion)
+
+    @property
+    def lle(self) -> np.ndarray:
+        """(n,) largest Lyapunov exponent, NaN where failed, pending or not computed."""
+        if self.lyapunov.shape[1] == 0:
+            return np.full(self.n, np.nan)
+        out = self.lyapunov[:, 0].copy()
+        out[~self.done | (self.status != 0)] = np.nan
+        return out
+
+
+@dataclass
+class KeptPoint:
+    """One ``points:`` entry ``/points/<index>`` (the layout's ``KEPT_POINT``)."""
+
+    index: int
+    component: list[str]
+    t: np.ndarray
+    state: np.ndarray
+    n_samples: int
+    lyapunov: np.ndarray
+    motion: int
+    period: int
+    status: int
+    status_message: str
+    final_state: np.ndarray
+    n_events: int
+    forcing_period: float
+    steps_per_period: int
+    compute_s: float
+    done: bool
+    params: dict
+    overrides: dict
+    time_unit: str
+    lle_unit: str
+    state_units: list[str]
+
+    @property
+    def lle(self) -> float:
+        return float(self.lyapunov[0]) if self.lyapunov.size and self.status == 0 else np.nan
+
+    def history(self) -> tuple[np.ndarray, np.ndarray]:
+        """(t (T,), state (T, dim)) of the recorded samples."""
+        n = int(self.n_samples)
+        return self.t[:n], self.state[:n]
+
+
+# ------------------------------------------------------------------------------ decoding
+
+
+def _text(value: Any) -> str:
+    if isinstance(value, bytes):
+        return value.decode("utf-8", "replace")
+    if isinstance(value, np.ndarray) and value.shape == ():
+        return _text(value[()])
+    return str(value)
+
+
+def _attr(obj: h5py.HLObject, spec: AttrSpec) -> Any:
+    if spec.name not in obj.attrs:
+        return {"json": {}, "int": 0, "float": float("nan"), "bool": False}.get(spec.kind, "")
+    value = obj.attrs[spec.name]
+    if spec.kind == "json":
+        return json.loads(_text(value))
+    if spec.kind == "floats":
+        return np.asarray(value, dtype=float)
+    if spec.kind in ("int", "bool"):
+        return {"int": int, "bool": bool}[spec.kind](value)
+    if spec.kind == "float":
+        return float(value)
+    return _text(value)
+
+
+def _dataset(group: h5py.Group, spec: DatasetSpec) -> Any:
+    data = group[spec.path][()]
+    if spec.dtype.startswith("S"):
+        if np.ndim(data) == 0:
+            return _text(data)
+        return [_text(x) for x in np.asarray(data).ravel()]
+    if spec.role == "done":
+        return bool(data) if np.ndim(data) == 0 else np.asarray(data, dtype=bool)
+    if np.ndim(data) == 0:
+        return data.item()
+    return np.asarray(data)
+
+
+def _group_fields(group: h5py.Group, datasets, attrs) -> dict[str, Any]:
+    out = {d.path: _dataset(group, d) for d in datasets}
+    out.update({a.name: _attr(group, a) for a in attrs})
+    return out
+
+
+def _check_schema(f: h5py.File, path: Path) -> None:
+    version = int(f.attrs.get("schema_version", -1))
+    if version in READABLE_SCHEMAS:
+        return
+    written = _text(f.attrs.get("gearsweep_version", "?"))
+    if version > SCHEMA_VERSION:
+        raise StoreError(
+            f"{path}: written with store schema {version} by gearsweep {written}; this "
+            f"gearsweep {__version__} reads schema {SCHEMA_VERSION}: a newer gearsweep (one "
+            f"that reads schema {version}) is needed"
+        )
+    raise StoreError(
+        f"{path}: written with store schema {version} by gearsweep {written}; this gearsweep "
+        f"{__version__} reads schema {SCHEMA_VERSION} only. Rerun the study with this version "
+        "(its study file is kept in the store's `config_yaml` attribute), or read the store "
+        f"with gearsweep {written}"
+    )
+
+
+# ------------------------------------------------------------------------------ reader
+
+
+class StoreReader:
+    """An open store (read only). Use as a context manager, or call :meth:`close`."""
+
+    def __init__(self, path: Path, partial: bool, final: Path) -> None:
+        self.path = path
+        self.partial = partial
+        self._final = final
+        try:
+            self._f = h5py.File(path, "r")
+        except OSError as exc:
+            raise StoreError(f"{path}: not a readable HDF5 store ({exc})") from None
+        try:
+            _check_schema(self._f, path)
+        except StoreError:
+            self._f.close()
+            raise
+
+    def __enter__(self) -> StoreReader:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self._f.close()
+
+    def header(self) -> StoreHeader:
+        values = {a.name: _attr(self._f, a) for a in ROOT.attrs}
+        if self.partial and "run" in self._f:
+            run = _group_fields(self._f["run"], RUN.datasets, ())
+            values["elapsed_s"], values["resumes"] = run["elapsed_s"], run["resumes"]
+        journal = count_records(journal_path(self._final)) if self.partial else 0
+        return StoreHeader(self.path, self.partial, **values, journal_records=journal)
+
+    def line_names(self) -> list[str]:
+        """Sweep lines, as paths under /sweep (``forward``, ``independent`` …)."""
+        sweep = self._f.get("sweep")
+        if not isinstance(sweep, h5py.Group):
+            return []
+        names: list[str] = []
+        sweep.visititems(
+            lambda name, obj: (
+                names.append(name) if isinstance(obj, h5py.Group) and "values" in obj else None
+            )
+        )
+        return names
+
+    def line(self, name: str) -> LineData:
+        group = self._f[f"sweep/{name}"]
+        return LineData(name=name, **_group_fields(group, SWEEP_LINE.datasets, SWEEP_LINE.attrs))
+
+    def lines(self) -> list[LineData]:
+        return [self.line(name) for name in self.line_names()]
+
+    def points(self) -> list[KeptPoint]:
+        group = self._f.get("points")
+        if not isinstance(group, h5py.Group):
+            return []
+        keys = sorted(group, key=int)
+        return [
+            KeptPoint(
+                index=int(k), **_group_fields(group[k], KEPT_POINT.datasets, KEPT_POINT.attrs)
+            )
+            for k in keys
+        ]
+
+    def stochastic(self) -> StochasticRecord | None:
+        group = self._f.get("stochastic")
+        if not isinstance(group, h5py.Group):
+            return None
+        return _stochastic_record(group)
+
+
+def _stochastic_record(group: h5py.Group) -> StochasticRecord:
+    """Build the record from the datasets present, by their ``source`` paths."""
+    values: dict[str, Any] = {a.source: _attr(group, a) for a in STOCHASTIC.attrs}
+    primary = values.pop("primary_method")
+    parts: dict[str, dict[str, Any]] = {
+        k: {} for k in ("monte_carlo", "quadrature", "lle_map", "curve")
+    }
+    for spec in STOCHASTIC.datasets:
+        if spec.source is None or spec.path not in group:
+            continue
+        owner, _, attr = spec.source.partition(".")
+        if owner == "primary":
+            owner = primary
+        target = parts[owner] if attr else values
+        target[attr or owner] = _dataset(group, spec)
+    classes = {"monte_carlo": MonteCarloRecord, "quadrature": QuadratureRecord}
+    for name, cls in classes.items():
+        given = parts[name]
+        wanted = {f.name for f in fields(cls)}
+        values[name] = cls(**given) if wanted <= set(given) else None
+    values["lle_map"] = LLEMapRecord(**parts["lle_map"])
+    values["curve"] = CriticalCurveRecord(**parts["curve"])
+    return StochasticRecord(**values)
+
+
+def open_store(path: str | Path) -> StoreReader:
+    """Open a store for reading: ``path`` itself, or the ``.partial`` store of its unfinished
+    run when only that exists. StoreError (with what to do) when neither can be read."""
+    path = Path(path)
+    if path.name.endswith(".partial") and path.exists():
+        return StoreReader(path, True, path.with_name(path.name.removesuffix(".partial")))
+    if path.exists():
+        if path.is_dir():
+            raise StoreError(f"{path}: is a directory, not a store")
+        return StoreReader(path, False, path)
+    partial = partial_path(path)
+    if partial.exists():
+        return StoreReader(partial, True, path)
+    raise StoreError(f"{path}: no such store (and no unfinished run {partial.name} beside it)")
