@@ -94,14 +94,12 @@ class LLEMapRecord:
 
 
 @dataclass
-class MonteCarloRecord:
-    """Monte Carlo results over the (mean, variance) grid (seed 000 §3.1).
+class CellStatistics:
+    """What both stochastic methods give per (mean, variance) cell (seed 000 §3.1).
 
-    (m, v) arrays unless stated: ``chaotic_index`` R in percent over the valid draws,
-    ``*_ci`` (m, v, 2) intervals at the study's confidence, ``n_valid`` draws that computed and
-    lie inside the parameter's range, ``critical_variance`` (m,) σc² per mean, and the draws
-    themselves: ``sample_values``, ``sample_lle``, ``sample_motion``, ``sample_status``
-    (m, v, N).
+    (m, v) arrays: ``chaotic_index`` R in percent, ``lle_mean`` E[LLE], ``lle_std``
+    STD[LLE], each with its ``*_ci`` (m, v, 2) interval at the study's confidence; and
+    ``critical_variance`` (m,) σc² per mean (NaN: not reached).
     """
 
     chaotic_index: np.ndarray
@@ -110,8 +108,18 @@ class MonteCarloRecord:
     lle_mean_ci: np.ndarray
     lle_std: np.ndarray
     lle_std_ci: np.ndarray
-    n_valid: np.ndarray
     critical_variance: np.ndarray
+
+
+@dataclass
+class MonteCarloRecord(CellStatistics):
+    """Monte Carlo results over the (mean, variance) grid: the :class:`CellStatistics` over
+    the valid draws, ``n_valid`` (m, v) draws that computed and lie inside the parameter's
+    range, and the draws themselves: ``sample_values``, ``sample_lle``, ``sample_motion``,
+    ``sample_status`` (m, v, N).
+    """
+
+    n_valid: np.ndarray
     sample_values: np.ndarray
     sample_lle: np.ndarray
     sample_motion: np.ndarray
@@ -124,26 +132,18 @@ class MonteCarloRecord:
 
 
 @dataclass
-class QuadratureRecord:
+class QuadratureRecord(CellStatistics):
     """Quadrature over the LLE map, corrected by verification draws (control variate).
 
-    (m, v) arrays unless stated. ``chaotic_index``, ``lle_mean``, ``lle_std`` are the verified
-    estimates with their ``*_ci`` (m, v, 2) intervals; ``map_*`` the plain quadrature of the
-    map; ``uncovered_mass`` the probability outside the map but inside the valid range,
-    ``invalid_mass`` outside the parameter's valid range; ``ess`` the effective number of
-    verification draws per cell. Per mean (m,): ``verification_rounds`` and
-    ``disagreements`` (draws that disagreed with the map, all rounds). Per verification draw
-    (d,): ``verification_values``, ``_lle``, ``_motion``, ``_period``, ``_status``,
+    The :class:`CellStatistics` are the verified estimates; (m, v) arrays: ``map_*`` the
+    plain quadrature of the map, ``uncovered_mass`` the probability outside the map but
+    inside the valid range, ``invalid_mass`` outside the parameter's valid range, ``ess`` the
+    effective number of verification draws per cell. Per mean (m,): ``verification_rounds``
+    and ``disagreements`` (draws that disagreed with the map, all rounds). Per verification
+    draw (d,): ``verification_values``, ``_lle``, ``_motion``, ``_period``, ``_status``,
     ``_mean_index``, ``_round``, ``_disagree``.
     """
 
-    chaotic_index: np.ndarray
-    chaotic_index_ci: np.ndarray
-    lle_mean: np.ndarray
-    lle_mean_ci: np.ndarray
-    lle_std: np.ndarray
-    lle_std_ci: np.ndarray
-    critical_variance: np.ndarray
     map_chaotic_index: np.ndarray
     map_lle_mean: np.ndarray
     map_lle_std: np.ndarray

@@ -430,12 +430,15 @@ def test_load_study_refuses(tmp_path, c):
     assert info.value.source == str(path)
 
 
+@pytest.mark.parametrize("command", ["validate", "run"])
 @pytest.mark.parametrize("c", CASES, ids=lambda c: c.id)
-def test_validate_command_refuses(tmp_path, monkeypatch, c):
+def test_command_refuses(tmp_path, monkeypatch, c, command):
+    """`gearsweep validate` and `gearsweep run`: exit 2, the file and key in the message,
+    no traceback, nothing written (run would write results/<study>.h5 here)."""
     path = write_case(tmp_path, c)
     monkeypatch.chdir(tmp_path)
     before = sorted(p.name for p in tmp_path.rglob("*"))
-    args = ["validate", str(path)]
+    args = [command, str(path)]
     for item in c.overrides:
         args += ["--set", item]
     result = CliRunner().invoke(main, args)

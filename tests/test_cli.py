@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import textwrap
 
-import h5py
 import pytest
 from click.testing import CliRunner
 
 from gearsweep.cli import main
+from gearsweep.store import open_store
 
 STUDY = textwrap.dedent("""\
     study: cli_small
@@ -51,13 +51,14 @@ def test_run_info_table_plot(study_file, tmp_path):
     r = invoke("info", out)
     assert r.exit_code == 0
     assert "cli_small" in r.output and "forward: backlash in [0, 2], 5 points, 5 done" in r.output
+    assert "complete" in r.output and "INCOMPLETE" not in r.output
     r = invoke("table", out)
-    assert r.exit_code == 0 and r.output.startswith("| direction | backlash from |")
+    assert r.exit_code == 0 and "| line | backlash from |" in r.output
     r = invoke("table", out, "--csv")
     assert r.exit_code == 0
     rows = r.output.strip().splitlines()
-    assert rows[0].startswith("direction,backlash from,backlash to,motion")
-    assert all(len(row.split(",")) == 7 for row in rows)
+    assert rows[0].startswith("line,backlash from,backlash to,motion")
+    assert all(len(row.split(",")) == 7 for row in rows) and '"' not in r.output
     r = invoke("plot", out, "--out-dir", tmp_path / "fig")
     assert r.exit_code == 0
     png = tmp_path / "fig" / "bifurcation.png"
@@ -84,9 +85,11 @@ def test_run_exit_1_when_points_fail(tmp_path):
     out = tmp_path / "fail.h5"
     r = invoke("run", p, "--out", out, "-j", "1", "-q")
     assert r.exit_code == 1
-    assert "1 point(s) failed" in r.output
-    with h5py.File(out) as f:
-        assert list(f["sweep/independent/status"][()] != 0) == [False, True]
+    assert "1 point(s) or draw(s) failed" in r.output
+    with open_store(out) as reader:
+        assert list(reader.line("independent").failed) == [False, True]
+    r = invoke("info", out)
+    assert "1 failed" in r.output
 
 
 @pytest.mark.parametrize(
@@ -196,7 +199,7 @@ STOCHASTIC = textwrap.dedent("""\
       samples: 12
       seed: 3
       method: both
-      quadrature: {grid_points: 5, range: [1.6, 1.9], tolerance: 1.0e-2}
+      quadrature: {grid_points: 5, range: [1.6, 1.9], tolerance: 1.0e-2, verification: {draws: 8}}
     """)
 
 
@@ -206,17 +209,21 @@ def test_stochastic_run_table_plot(tmp_path):
     out = tmp_path / "stoch.h5"
     r = invoke("run", p, "--out", out, "-j", "1")
     assert r.exit_code == 0, r.output
-    assert "critical values" in r.output and "σc² (monte_carlo)" in r.output
+    assert "critical values" in r.output and "σc² (Monte Carlo)" in r.output
     r = invoke("info", out)
     assert r.exit_code == 0
     assert "stochastic backlash ~ normal, method both: 1 means x 2 variances, N = 12" in r.output
+    assert "0 of 24 draws failed" in r.output and "verification draws" in r.output
     r = invoke("table", out)
     assert r.exit_code == 0
-    assert "| mean μ (b) | variance σ² | σ | R % (monte_carlo) | R 95% CI |" in r.output
+    assert "| mean μ (b) | variance σ² | σ | R % (MC) | R 95% low | R 95% high |" in r.output
     assert "| 1.7 | 0.0025 | 0.05 |" in r.output
     r = invoke("table", out, "--csv")
-    rows = [row for row in r.output.splitlines() if row.startswith("1.7,")]
-    assert len(rows) == 3  # two (mean, variance) rows and one critical-variance row
+    assert r.exit_code == 2 and "--which" in r.output  # one table per CSV
+    r = invoke("table", out, "--csv", "--which", "stochastic")
+    rows = r.output.strip().splitlines()
+    assert r.exit_code == 0 and len(rows) == 3 and '"' not in r.output
+    assert len({len(row.split(",")) for row in rows}) == 1
     r = invoke("plot", out, "--out-dir", tmp_path / "fig")
     assert r.exit_code == 0, r.output
     for kind in ("critical_variance", "chaotic_index", "lle_histograms"):

@@ -1,14 +1,20 @@
 """Stochastic study end to end with the real kernel (small): store layout, jobs independence,
-critical values against the deterministic map, Monte Carlo vs quadrature consistency."""
+critical values against the map, failed draws, Monte Carlo vs verified quadrature."""
 
 from __future__ import annotations
 
-import h5py
+import copy
+import dataclasses
+
 import numpy as np
 import pytest
 
+from gearsweep.analysis import stochastic as sto
+from gearsweep.analysis.classify import is_chaotic
 from gearsweep.config import resolve_study
 from gearsweep.runner import run_study
+from gearsweep.solvers import status as st
+from gearsweep.store import open_store
 
 # d3 = 1: periodic below b ≈ 1.70, chaotic band from b ≈ 1.80 (see configs/sbg_backlash_d3_1.yaml)
 RAW = {
@@ -22,9 +28,21 @@ RAW = {
         "seed": 7,
         "method": "both",
         "critical_variance": {"means": [1.65, 1.72]},
-        "quadrature": {"grid_points": 9, "range": [1.5, 2.0], "tolerance": 1e-3},
+        "quadrature": {
+            "grid_points": 9,
+            "range": [1.5, 2.0],
+            "tolerance": 1e-3,
+            "verification": {"draws": 12},
+        },
     },
 }
+
+
+def study_with(**changes):
+    raw = copy.deepcopy(RAW)
+    for key, value in changes.items():
+        raw["stochastic"][key] = value
+    return resolve_study(raw)
 
 
 @pytest.fixture(scope="module")
@@ -36,69 +54,126 @@ def stores(tmp_path_factory):
     return a.store, b.store
 
 
-def _all(path):
-    out = {}
-    with h5py.File(path) as f:
-        f["stochastic"].visititems(
-            lambda name, obj: (
-                out.__setitem__(name, obj[()]) if isinstance(obj, h5py.Dataset) else None
-            )
-        )
-    return out
+def _record(path):
+    with open_store(path) as r:
+        return r.stochastic()
+
+
+def _assert_records_equal(a, b) -> None:
+    for name in ("monte_carlo", "quadrature", "lle_map", "curve"):
+        x, y = getattr(a, name), getattr(b, name)
+        for f in dataclasses.fields(x):
+            np.testing.assert_array_equal(getattr(x, f.name), getattr(y, f.name), err_msg=f.name)
+    np.testing.assert_array_equal(a.critical_values, b.critical_values)
 
 
 def test_jobs_1_and_2_identical(stores):
-    a, b = (_all(p) for p in stores)
-    assert a.keys() == b.keys()
-    for k in a:
-        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    _assert_records_equal(*(_record(p) for p in stores))
 
 
 def test_layout(stores):
-    with h5py.File(stores[0]) as f:
-        g = f["stochastic"]
-        assert g["chaotic_index"].shape == (2, 2)
-        assert g["chaotic_index_ci"].shape == (2, 2, 2)
-        assert g["samples/values"].shape == (2, 2, 24)
-        assert g["samples/lle"].shape == (2, 2, 24)
-        assert g["critical_variance"].shape == (2,)
-        assert g["quadrature/chaotic_index"].shape == (2, 2)
-        assert g["critical_curve/mean"].shape == (2,)
-        assert g.attrs["method"] == "both" and g.attrs["primary_method"] == "monte_carlo"
-        for name in ("mean", "variance", "chaotic_index", "lle_mean", "critical_values"):
-            assert "units" in g[name].attrs and "description" in g[name].attrs
-        # σ² = 0: every draw equals the mean
-        np.testing.assert_array_equal(g["samples/values"][0, 0], 1.70)
-        ci = g["chaotic_index_ci"][()]
-        R = g["chaotic_index"][()]
-        assert np.all(ci[..., 0] <= R) and np.all(R <= ci[..., 1])
+    s = _record(stores[0])
+    mc, q = s.monte_carlo, s.quadrature
+    assert mc.chaotic_index.shape == (2, 2) and mc.chaotic_index_ci.shape == (2, 2, 2)
+    assert mc.sample_values.shape == mc.sample_status.shape == (2, 2, 24)
+    assert q.chaotic_index.shape == (2, 2) and q.lle_std_ci.shape == (2, 2, 2)
+    assert s.curve.mean.shape == (2,) and s.method == "both" and s.primary_method == "monte_carlo"
+    np.testing.assert_array_equal(mc.sample_values[0, 0], 1.70)  # σ² = 0: every draw at μ
+    for rec in (mc, q):
+        ci, r = rec.chaotic_index_ci, rec.chaotic_index
+        assert np.all(ci[..., 0] <= r + 1e-9) and np.all(r <= ci[..., 1] + 1e-9)
+    assert q.verification_values.size >= 2 * 12 and set(np.unique(q.verification_round)) <= {1, 2}
+    assert s.kernel_calls == sum(s.calls_by_phase.values())
 
 
 def test_critical_values_bracket_a_class_change(stores):
     """Each critical value separates map points of different class, within the tolerance."""
-    with h5py.File(stores[0]) as f:
-        g = f["stochastic"]
-        x, lle = g["map/values"][()], g["map/lle"][()]
-        motion, period = g["map/motion"][()], g["map/period"][()]
-        cv = g["critical_values"][()]
-    assert np.all(np.diff(x) > 0) and cv.size >= 1
-    key = list(zip(lle > 0, motion, period, strict=True))
+    m = _record(stores[0]).lle_map
+    assert np.all(np.diff(m.values) > 0)
+    cv = _record(stores[0]).critical_values
+    assert cv.size >= 1
+    key = list(zip(is_chaotic(m.motion), m.motion, m.period, strict=True))
     for c in cv:
-        i = np.searchsorted(x, c)
-        assert x[i] - x[i - 1] <= 1e-3 + 1e-12
+        i = np.searchsorted(m.values, c)
+        assert m.values[i] - m.values[i - 1] <= 1e-3 + 1e-12
         assert key[i] != key[i - 1]
 
 
-def test_monte_carlo_agrees_with_quadrature_on_the_same_map(stores):
-    """The quadrature R is the probability that a draw lands in the map's chaotic set; the
-    Monte Carlo draws, classified by the kernel, must be consistent with it (99.9 % interval)."""
-    from gearsweep.analysis.stochastic import clopper_pearson
+def test_point_mass_cells_are_exact(stores):
+    """σ² = 0: every method gives the kernel's own value at μ (the mean is a map point)."""
+    s = _record(stores[0])
+    m = s.lle_map
+    for i, mu in enumerate(s.mean):
+        k = int(np.flatnonzero(m.values == mu)[0])
+        assert s.monte_carlo.lle_mean[i, 0] == pytest.approx(m.lle[k], rel=1e-13)
+        assert s.quadrature.lle_mean[i, 0] == pytest.approx(m.lle[k], rel=1e-13)
+        assert s.quadrature.lle_std[i, 0] == 0.0
 
-    with h5py.File(stores[0]) as f:
-        g = f["stochastic"]
-        lle = g["samples/lle"][()]
-        q = g["quadrature/chaotic_index"][()] / 100.0
+
+def test_failed_draws_are_stored_counted_and_exit_1(tmp_path):
+    """A normal of mean 0.05 and σ = 0.1 draws negative backlash: those draws get status
+    OUT_OF_RANGE, are not integrated, are excluded from R, E, STD and make the run exit 1;
+    the quadrature reports the probability they carry."""
+    study = study_with(
+        mean=[0.05],
+        variance=[0.01],
+        samples=40,
+        method="both",
+        critical_variance={"means": [0.05]},
+        quadrature={"grid_points": 5, "tolerance": 1e-2, "verification": {"draws": 8}},
+    )
+    report = run_study(study, tmp_path / "f.h5", jobs=1, quiet=True)
+    s = _record(report.store)
+    mc = s.monte_carlo
+    out = mc.sample_values[0, 0] < 0
+    assert out.any() and np.all(mc.sample_status[0, 0][out] == st.OUT_OF_RANGE)
+    assert np.all(np.isnan(mc.sample_lle[0, 0][out]))
+    assert mc.n_valid[0, 0] == 40 - int(out.sum()) and s.failed_draws == int(out.sum())
+    assert report.n_failed == int(out.sum()) and report.exit_code == 1
+    assert s.quadrature.invalid_mass[0, 0] == pytest.approx(0.3085, abs=1e-3)  # P(B < 0)
+    assert s.notes and "outside the valid range" in s.notes[0]
+
+
+def test_truncated_normal_monte_carlo_runs(tmp_path):
+    """The bracket of the Monte Carlo critical σ needs no closed form (it used to crash)."""
+    study = study_with(distribution="truncated_normal", method="monte_carlo", samples=12)
+    s = _record(run_study(study, tmp_path / "t.h5", jobs=1, quiet=True).store)
+    assert s.monte_carlo.n_failed == 0 and np.all(s.monte_carlo.sample_values >= 0)
+    assert s.monte_carlo.critical_variance.shape == (2,)
+
+
+def _mc_interval(mc, i, j, key, confidence=0.99):
+    valid = mc.sample_status[i, j] == st.OK
+    chaotic = is_chaotic(mc.sample_motion[i, j])
+    return sto.monte_carlo_statistics(mc.sample_lle[i, j], chaotic, valid, confidence)[key + "_ci"]
+
+
+def test_verified_quadrature_within_the_monte_carlo_interval(tmp_path):
+    """Every cell's verified quadrature E[LLE], STD[LLE] and R lie inside the Monte Carlo
+    99 % interval of an independent batch of 300 draws (the must-show of the restructuring
+    issue on a reduced grid: d3 = 1, means near the first chaotic window, 600 analysed
+    periods). E and STD are compared to the resolution of a finite-time LLE, 1 / (analysed
+    time) = 1 / (600 · 2π), below which two estimates of the same exponent are not
+    distinguishable. (The kernel calls of both methods on the full configs are measured by
+    `make bench`.)"""
+    raw = copy.deepcopy(RAW)
+    raw["solver"] = {"steps_per_period": 128, "transient_periods": 300, "periods": 600}
+    raw["stochastic"] = {
+        "mean": [1.55, 1.68],
+        "variance": [0.0, 0.000361, 0.001764],
+        "samples": 300,
+        "seed": 11,
+        "method": "both",
+        "critical_variance": {"means": [1.55]},
+        "quadrature": {"grid_points": 81, "range": [1.2, 2.0]},
+    }
+    s = _record(run_study(resolve_study(raw), tmp_path / "agree.h5", jobs=2, quiet=True).store)
+    mc, q = s.monte_carlo, s.quadrature
+    resolution = 1.0 / (600 * 2 * np.pi)
     for i in range(2):
-        k = int(np.sum(lle[i, 1] > 0))
-        lo, hi = clopper_pearson(k, lle.shape[2], 0.999)
-        assert lo - 0.15 <= q[i, 1] <= hi + 0.15  # coarse map (9 points + bisection)
+        for j in range(3):
+            lo, hi = _mc_interval(mc, i, j, "chaotic_index")
+            assert lo - 1e-9 <= q.chaotic_index[i, j] <= hi + 1e-9, (i, j)
+            for key in ("lle_mean", "lle_std"):
+                lo, hi = _mc_interval(mc, i, j, key)
+                assert lo - resolution <= getattr(q, key)[i, j] <= hi + resolution, (key, i, j)

@@ -28,11 +28,11 @@ from gearsweep.store import (
     StoreHeader,
     StoreWriteError,
     StoreWriter,
+    layout,
     open_store,
     partial_path,
 )
 from gearsweep.store import docs as store_docs
-from gearsweep.store import layout
 
 ROOT_DIR = Path(__file__).resolve().parents[1]
 

@@ -268,24 +268,10 @@ class Distribution:
         return (self.mean - self._half_width, self.mean + self._half_width)
 
     def pdf(self, x) -> np.ndarray:
-        """Probability density p(x) of B, in 1 / (unit of B).
-
-        0 outside the support: below `lower` for the truncated normal, outside the closed
-        interval of :meth:`support` for the uniform.
-
-        Parameters
-        ----------
-        x : (...) array
-
-        Returns
-        -------
-        (...) float array
-
-        Raises
-        ------
-        ValueError
-            For a point mass (``variance == 0``), which has no density.
-        """
+        """Probability density p(x) of B, in 1 / (unit of B), for x a (...) array (same shape
+        out); 0 outside the support (below `lower` for the truncated normal, outside the closed
+        interval of :meth:`support` for the uniform). ValueError for a point mass
+        (``variance == 0``), which has no density."""
         if self._point:
             raise ValueError(f"{self!r} is a point mass: it has no density")
         x = np.asarray(x, dtype=float)

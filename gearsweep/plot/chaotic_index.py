@@ -22,9 +22,8 @@ from gearsweep.plot.layers import (
     mean_label,
     new_figure,
     pick_indices,
-    save_figure,
+    render_stochastic,
     stochastic_title,
-    study_model,
     style,
     variance_label,
 )
@@ -191,8 +190,4 @@ def figure(rec: StochasticRecord, study: str = "", model: str = "") -> Figure:
 
 def render(reader: StoreReader, out_dir: Path, fmt: str) -> list[Path]:
     """Write ``chaotic_index.<fmt>``; [] without an R(μ, σ²) grid."""
-    rec = reader.stochastic()
-    if rec is None or not has_index(rec):
-        return []
-    fig = figure(rec, *study_model(reader))
-    return [save_figure(fig, out_dir, "chaotic_index", fmt)]
+    return render_stochastic(reader, out_dir, fmt, "chaotic_index", has_index, figure)

@@ -262,6 +262,15 @@ def study_model(reader: StoreReader) -> tuple[str, str]:
     return header.study or Path(header.path).stem, header.model
 
 
+def render_stochastic(reader: StoreReader, out_dir: Path, fmt: str, stem: str, fits, figure):
+    """The ``render`` of a stochastic figure kind: ``figure(record, study, model)`` saved as
+    ``<stem>.<fmt>`` when ``fits(record)``; [] when the store has no stochastic study."""
+    rec = reader.stochastic()
+    if rec is None or not fits(rec):
+        return []
+    return [save_figure(figure(rec, *study_model(reader)), out_dir, stem, fmt)]
+
+
 # ------------------------------------------------------------------------------ stochastic text
 
 

@@ -29,9 +29,8 @@ from gearsweep.plot.layers import (
     parameter_text,
     pick_indices,
     plural,
-    save_figure,
+    render_stochastic,
     stochastic_title,
-    study_model,
     style,
     with_units,
 )
@@ -137,8 +136,4 @@ def figure(rec: StochasticRecord, study: str = "", model: str = "") -> Figure:
 
 def render(reader: StoreReader, out_dir: Path, fmt: str) -> list[Path]:
     """Write ``lle_histograms.<fmt>``; [] without Monte Carlo draws."""
-    rec = reader.stochastic()
-    if rec is None or not has_samples(rec):
-        return []
-    fig = figure(rec, *study_model(reader))
-    return [save_figure(fig, out_dir, "lle_histograms", fmt)]
+    return render_stochastic(reader, out_dir, fmt, "lle_histograms", has_samples, figure)

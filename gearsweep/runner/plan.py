@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import os
-import platform
 
 import numpy as np
 
@@ -16,7 +15,7 @@ from gearsweep import __version__
 from gearsweep.config import Study, dump_study
 from gearsweep.models import Model
 from gearsweep.runner.tasks import history_length
-from gearsweep.store import GroupInit, utc_now
+from gearsweep.store import GroupInit, library_versions, utc_now
 from gearsweep.store.layout import KEPT_POINT, SCHEMA_VERSION, SWEEP_LINE
 
 #: rough cost of one RK4 step with one tangent vector (ns), for choosing the worker count only
@@ -128,20 +127,6 @@ def point_groups(study: Study, model: Model) -> list[GroupInit]:
     return groups
 
 
-def _versions() -> dict[str, str]:
-    import h5py
-    import numba
-    import scipy
-
-    return {
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "numba": numba.__version__,
-        "h5py": h5py.__version__,
-    }
-
-
 def store_header(study: Study, model: Model, command: str, jobs: int, backend: str) -> dict:
     """Root attributes written when the store is created."""
     return {
@@ -154,7 +139,7 @@ def store_header(study: Study, model: Model, command: str, jobs: int, backend: s
         "created": utc_now(),
         "elapsed_s": 0.0,
         "command": command,
-        "versions": _versions(),
+        "versions": library_versions(),
         "derived_params": json.loads(json.dumps(model.derived(study.model.params.as_dict()))),
         "jobs": jobs,
         "jobs_used": jobs,

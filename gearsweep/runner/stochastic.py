@@ -305,6 +305,9 @@ class StochasticDriver:
             m, dist, ver.proposal, ver.x[ok], ver.ev.lle[ok], ver.ev.chaotic[ok], conf
         )
         est.update({k: cv[k] for k in ("chaotic_index", "lle_mean", "lle_std", "ess", *_QUAD_CI)})
+        # the corrected R is unbiased but may leave [0, 100] % when the correction is noisy;
+        # a share of pairs outside it means nothing to a reader, so it is clipped
+        est["chaotic_index"] = float(np.clip(est["chaotic_index"], 0.0, 100.0))
         return est
 
     # -- 4. Monte Carlo --------------------------------------------------------------------

@@ -20,7 +20,13 @@ from gearsweep.store.read import (
     StoreReader,
     open_store,
 )
-from gearsweep.store.writer import GroupInit, StoreWriteError, StoreWriter, utc_now
+from gearsweep.store.writer import (
+    GroupInit,
+    StoreWriteError,
+    StoreWriter,
+    library_versions,
+    utc_now,
+)
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -37,6 +43,7 @@ __all__ = [
     "StoreWriter",
     "finishing_path",
     "journal_path",
+    "library_versions",
     "lock_path",
     "open_store",
     "partial_path",

@@ -140,6 +140,13 @@ ROOT = GroupSpec(
     ),
 )
 
+#: units of a line or a kept point, from the model
+_UNIT_ATTRS = (
+    AttrSpec("state_units", "json", "unit of each state component"),
+    AttrSpec("time_unit", "str", "unit of the model's time (e.g. τ = ω_n t)"),
+    AttrSpec("lle_unit", "str", "unit of the Lyapunov exponents (1 / time unit)"),
+)
+
 _LINE_ATTRS = (
     AttrSpec("parameter", "str", "swept parameter (a model parameter or `solver.<key>`)"),
     AttrSpec("parameter_symbol", "str", "its symbol in figures (e.g. b)"),
@@ -147,9 +154,7 @@ _LINE_ATTRS = (
     AttrSpec("direction", "str", "independent, forward or backward"),
     AttrSpec("observable_symbols", "json", "symbol of each observable (e.g. λ)"),
     AttrSpec("observable_units", "json", "unit of each observable"),
-    AttrSpec("state_units", "json", "unit of each state component"),
-    AttrSpec("time_unit", "str", "unit of the model's time (e.g. τ = ω_n t)"),
-    AttrSpec("lle_unit", "str", "unit of the Lyapunov exponents (1 / time unit)"),
+    *_UNIT_ATTRS,
 )
 
 SWEEP_LINE = GroupSpec(
@@ -363,9 +368,7 @@ KEPT_POINT = GroupSpec(
     (
         AttrSpec("params", "json", "the model parameters of this point (all of them)"),
         AttrSpec("overrides", "json", "the entry as written under `points:`"),
-        AttrSpec("time_unit", "str", "unit of the model's time"),
-        AttrSpec("lle_unit", "str", "unit of the Lyapunov exponents"),
-        AttrSpec("state_units", "json", "unit of each state component"),
+        *_UNIT_ATTRS,
     ),
 )
 
@@ -385,42 +388,34 @@ _L = "{lle_unit}"
 
 def _stats(prefix: str, source: str, when: str | None, method: str) -> tuple[DatasetSpec, ...]:
     """The per-cell statistics of one method (R, E[LLE], STD[LLE] with intervals, σc²)."""
-    mv, mvb = ("mean", "variance"), ("mean", "variance", "bound")
-    return (
-        _f(
-            prefix + "chaotic_index",
-            mv,
-            "%",
-            f"R: share of chaotic pairs ({method})",
-            f"{source}.chaotic_index",
-            when=when,
-        ),
-        _f(
-            prefix + "chaotic_index_ci",
-            mvb,
-            "%",
-            f"interval of R at the study's confidence ({method})",
-            f"{source}.chaotic_index_ci",
-            when=when,
-        ),
-        _f(prefix + "lle_mean", mv, _L, f"E[LLE] ({method})", f"{source}.lle_mean", when=when),
-        _f(
-            prefix + "lle_mean_ci",
-            mvb,
-            _L,
-            f"interval of E[LLE] ({method})",
-            f"{source}.lle_mean_ci",
-            when=when,
-        ),
-        _f(prefix + "lle_std", mv, _L, f"STD[LLE] ({method})", f"{source}.lle_std", when=when),
-        _f(
-            prefix + "lle_std_ci",
-            mvb,
-            _L,
-            f"interval of STD[LLE] ({method})",
-            f"{source}.lle_std_ci",
-            when=when,
-        ),
+    out = []
+    for name, unit, label in (
+        ("chaotic_index", "%", "R, the share of chaotic pairs"),
+        ("lle_mean", _L, "E[LLE]"),
+        ("lle_std", _L, "STD[LLE]"),
+    ):
+        source_name = f"{source}.{name}"
+        out.append(
+            _f(
+                prefix + name,
+                ("mean", "variance"),
+                unit,
+                f"{label} ({method})",
+                source_name,
+                when=when,
+            )
+        )
+        out.append(
+            _f(
+                prefix + name + "_ci",
+                ("mean", "variance", "bound"),
+                unit,
+                f"interval of {label.split(',')[0]} at the study's confidence ({method})",
+                source_name + "_ci",
+                when=when,
+            )
+        )
+    out.append(
         _f(
             prefix + "critical_variance",
             ("mean",),
@@ -428,8 +423,9 @@ def _stats(prefix: str, source: str, when: str | None, method: str) -> tuple[Dat
             f"σc² per mean ({method}; NaN: not reached)",
             f"{source}.critical_variance",
             when=when,
-        ),
+        )
     )
+    return tuple(out)
 
 
 _Q = "quadrature."
@@ -670,34 +666,27 @@ STOCHASTIC = GroupSpec(
             when="quadrature",
         ),
     ),
-    (
-        AttrSpec("parameter", "str", "the random parameter", "parameter"),
-        AttrSpec("parameter_symbol", "str", "its symbol", "parameter_symbol"),
-        AttrSpec("parameter_unit", "str", "its unit", "parameter_unit"),
-        AttrSpec("lle_unit", "str", "unit of the Lyapunov exponents", "lle_unit"),
-        AttrSpec("distribution", "str", "normal, truncated_normal or uniform", "distribution"),
-        AttrSpec("method", "str", "monte_carlo, quadrature or both", "method"),
-        AttrSpec("primary_method", "str", "the method at the SPEC paths", "primary_method"),
-        AttrSpec("criterion", "str", "critical-variance criterion", "criterion"),
-        AttrSpec("confidence", "float", "confidence of every interval", "confidence"),
-        AttrSpec(
-            "r_tolerance",
-            "float",
-            "quadrature σc: level of R that counts as reached",
-            "r_tolerance",
-        ),
-        AttrSpec("samples", "int", "Monte Carlo draws per cell", "samples"),
-        AttrSpec("seed", "int", "root of the SeedSequence of every draw", "seed"),
-        AttrSpec("map_range", "floats", "range of the LLE map", "map_range"),
-        AttrSpec("kernel_calls", "int", "kernel calls of the stochastic study", "kernel_calls"),
-        AttrSpec("calls_by_phase", "json", "kernel calls per phase", "calls_by_phase"),
-        AttrSpec(
-            "failed_draws",
-            "int",
-            "Monte Carlo draws that failed or fell outside the parameter's range",
-            "failed_draws",
-        ),
-        AttrSpec("notes", "json", "what a reader of the numbers should know", "notes"),
+    tuple(
+        AttrSpec(name, kind, text, source=name)
+        for name, kind, text in (
+            ("parameter", "str", "the random parameter"),
+            ("parameter_symbol", "str", "its symbol"),
+            ("parameter_unit", "str", "its unit"),
+            ("lle_unit", "str", "unit of the Lyapunov exponents"),
+            ("distribution", "str", "normal, truncated_normal or uniform"),
+            ("method", "str", "monte_carlo, quadrature or both"),
+            ("primary_method", "str", "the method at the SPEC paths"),
+            ("criterion", "str", "critical-variance criterion"),
+            ("confidence", "float", "confidence of every interval"),
+            ("r_tolerance", "float", "quadrature σc: level of R that counts as reached"),
+            ("samples", "int", "Monte Carlo draws per cell"),
+            ("seed", "int", "root of the SeedSequence of every draw"),
+            ("map_range", "floats", "range of the LLE map"),
+            ("kernel_calls", "int", "kernel calls of the stochastic study"),
+            ("calls_by_phase", "json", "kernel calls per phase"),
+            ("failed_draws", "int", "Monte Carlo draws that failed or fell outside the range"),
+            ("notes", "json", "what a reader of the numbers should know"),
+        )
     ),
 )
 

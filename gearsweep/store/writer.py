@@ -27,6 +27,7 @@ import datetime as _dt
 import errno
 import json
 import os
+import platform
 import shutil
 import time
 from dataclasses import dataclass, field
@@ -365,6 +366,20 @@ def _fsync(path: Path) -> None:
         os.fsync(fd)
     finally:
         os.close(fd)
+
+
+def library_versions() -> dict[str, str]:
+    """Versions of Python and the numerical libraries, recorded in every store."""
+    import numba
+    import scipy
+
+    return {
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "numba": numba.__version__,
+        "h5py": h5py.__version__,
+    }
 
 
 def utc_now() -> str:
