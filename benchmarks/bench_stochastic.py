@@ -4,11 +4,12 @@
 
 For each study file (default: configs/sbg_backlash.yaml and configs/sbg_backlash_d3_1.yaml)
 its `stochastic` section runs twice in one process on the same worker pool: Monte Carlo (the
-seed's method, N draws per cell) and quadrature alone (LLE map, refinement and verification
-draws; critical-value bisection left out, as it is not needed for R and σc). Printed: wall
-time and kernel calls of each (target: quadrature at least 10x fewer, verification
-included), and for every (mean, variance) cell whether the quadrature's R, E[LLE] and
-STD[LLE] lie inside the Monte Carlo 99 % interval. E and STD are compared to the resolution
+seed's method, N draws per cell) and quadrature alone, as a study runs it (LLE map,
+refinement, verification draws, then the critical values). Printed: wall time and kernel
+calls of each; the target is quadrature at least 10x fewer calls than Monte Carlo for R and
+σc, verification included (the critical-value bisection, `class`, which Monte Carlo does not
+do, is counted apart); and for every (mean, variance) cell whether the quadrature's R, E[LLE]
+and STD[LLE] lie inside the Monte Carlo 99 % interval. E and STD are compared to the resolution
 of a finite-time LLE, 1 / (analysed time), below which two estimates of one exponent cannot
 be told apart; cells outside are listed with both values.
 """
@@ -45,9 +46,9 @@ def variant(study, method: str):
     return dataclasses.replace(study, sweep=None, points=None, stochastic=spec)
 
 
-def timed(pool: TaskPool, study):
+def timed(pool: TaskPool, study, critical_values: bool):
     t0 = time.perf_counter()
-    record = StochasticDriver(pool, study).run(critical_values=False)
+    record = StochasticDriver(pool, study).run(critical_values=critical_values)
     return record, time.perf_counter() - t0
 
 
@@ -83,8 +84,8 @@ def bench(config: str, jobs: int) -> None:
         return
     warm_up(study)
     with TaskPool(jobs) as pool:
-        quad, t_quad = timed(pool, variant(study, "quadrature"))
-        mc, t_mc = timed(pool, variant(study, "monte_carlo"))
+        quad, t_quad = timed(pool, variant(study, "quadrature"), critical_values=True)
+        mc, t_mc = timed(pool, variant(study, "monte_carlo"), critical_values=False)
     model = get_model(study.model.name)
     period = model.period(study.model.params.as_dict())
     resolution = 1.0 / (study.solver.periods * period)
