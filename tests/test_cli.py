@@ -228,3 +228,50 @@ def test_stochastic_run_table_plot(tmp_path):
     assert r.exit_code == 0, r.output
     for kind in ("critical_variance", "chaotic_index", "lle_histograms"):
         assert (tmp_path / "fig" / f"{kind}.png").exists(), kind
+
+
+def test_full_disk_exits_74_and_keeps_the_partial_store(study_file, tmp_path, monkeypatch):
+    import errno
+    import os
+
+    real = os.pwrite
+    calls = [0]
+
+    def filling(fd, data, offset):
+        calls[0] += 1
+        if calls[0] > 30:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(fd, data, offset)
+
+    monkeypatch.setattr(os, "pwrite", filling)
+    out = tmp_path / "full.h5"
+    r = invoke("run", study_file, "--out", out, "-j", "1", "-q")
+    assert r.exit_code == 74 and "the disk is full" in r.output and "--resume" in r.output
+    assert not out.exists() and (tmp_path / "full.h5.partial").exists()
+    monkeypatch.undo()
+    r = invoke("info", out)
+    assert r.exit_code == 0 and "INCOMPLETE" in r.output
+    r = invoke("run", study_file, "--out", out, "-j", "1", "-q", "--resume")
+    assert r.exit_code == 0 and out.exists()
+
+
+def test_table_of_a_partial_store_shows_pending_rows(study_file, tmp_path, monkeypatch):
+    """Rows not computed yet are 'not computed', never 'failed'."""
+    import gearsweep.runner.interrupt as interrupt
+    from gearsweep.runner.sweep import SweepDriver
+
+    original = SweepDriver.on_result
+
+    def stop_after_first(self, task, result):
+        out = original(self, task, result)
+        interrupt._handler(2, None)
+        return out
+
+    monkeypatch.setattr(SweepDriver, "on_result", stop_after_first)
+    out = tmp_path / "p.h5"
+    r = invoke("run", study_file, "--out", out, "-j", "1", "-q", "--set", "run.batch_size=2")
+    assert r.exit_code == 130
+    r = invoke("table", out)
+    assert r.exit_code == 0 and "not computed" in r.output and "failed" not in r.output
+    r = invoke("info", out)
+    assert "not computed" in r.output and "INCOMPLETE" in r.output and "0 failed" in r.output

@@ -231,3 +231,46 @@ def test_dask_backend_matches_loky(tmp_path):
     a = run_study(study, tmp_path / "loky.h5", jobs=2, quiet=True, auto_jobs=False)
     b = run_study(study, tmp_path / "dask.h5", jobs=2, backend="dask", quiet=True)
     assert_same_lines(a.store, b.store)
+
+
+def test_full_disk_stops_the_run_and_the_partial_store_resumes(tmp_path, monkeypatch):
+    """ENOSPC while rows are written: StoreWriteError (exit 74 on the command line), the
+    partial store stays consistent, and once there is room --resume completes it."""
+    import errno
+    import os
+
+    from gearsweep.store import StoreWriteError
+
+    study = small(run={"batch_size": 2})
+    full = run_study(study, tmp_path / "full.h5", jobs=1, quiet=True)
+    real = os.pwrite
+    calls = [0]
+
+    def filling(fd, data, offset):
+        calls[0] += 1
+        if calls[0] > 60:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(fd, data, offset)
+
+    out = tmp_path / "d.h5"
+    monkeypatch.setattr(os, "pwrite", filling)
+    with pytest.raises(StoreWriteError, match="the disk is full"):
+        run_study(study, out, jobs=1, quiet=True)
+    monkeypatch.undo()
+    assert partial_path(out).exists() and not out.exists()
+    with open_store(out) as r:
+        assert not r.header().complete and 0 < int(r.line("independent").done.sum()) < 9
+    run_study(study, out, jobs=1, quiet=True, resume=True)
+    assert_same_lines(full.store, out)
+
+
+def test_full_disk_at_creation_writes_nothing(tmp_path, monkeypatch):
+    import h5py
+
+    def no_room(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(h5py, "File", no_room)
+    with pytest.raises(RunError, match="nothing was written"):
+        run_study(small(), tmp_path / "c.h5", jobs=1, quiet=True)
+    assert not partial_path(tmp_path / "c.h5").exists()

@@ -39,6 +39,7 @@ from gearsweep.store import (
     OutputBusy,
     OutputLock,
     StoreError,
+    StoreWriteError,
     StoreWriter,
     finishing_path,
     journal_path,
@@ -96,7 +97,8 @@ def _lock(out: Path) -> OutputLock:
 
 
 def _check_disk(study: Study, out: Path) -> None:
-    need = sum(estimate_bytes(study).values())
+    # every term but the kernels' work buffers (memory only) is written to the store
+    need = sum(n for term, n in estimate_bytes(study).items() if term != "kernel_buffers")
     free = shutil.disk_usage(out.parent).free
     if need > free:
         raise RunError(
@@ -159,7 +161,10 @@ def _open_writer(study: Study, out: Path, resume: bool, overwrite: bool, header:
     elif out.exists() and not overwrite and not resume:
         raise RunError(f"{out} exists; pass --overwrite to replace it")
     note = "no interrupted run to resume; starting from the beginning" if resume else ""
-    return StoreWriter.create(out, header, groups), False, note
+    try:
+        return StoreWriter.create(out, header, groups), False, note
+    except StoreWriteError as exc:
+        raise RunError(f"{exc}; nothing was written") from None
 
 
 def count_failed(store: Path) -> int:
