@@ -241,3 +241,43 @@ def test_two_runs_with_an_empty_kernel_folder_both_succeed(tmp_path, study_file)
     for p in procs:
         output = p.communicate(timeout=600)[0].decode()
         assert p.returncode == 0, output
+
+
+STOCHASTIC_STUDY = textwrap.dedent("""\
+    study: survive_stochastic
+    model: {name: sbg_mesh, params: {d3: 1.0}}
+    solver: {steps_per_period: 128, transient_periods: 200, periods: 600}
+    stochastic:
+      mean: [1.6, 1.7]
+      variance: [0.0, 0.000625, 0.001764]
+      samples: 150
+      seed: 5
+      method: both
+      critical_variance: {means: [1.65]}
+      quadrature: {grid_points: 41, range: [1.3, 2.0], verification: {draws: 24}}
+    """)
+
+
+@pytest.mark.slow
+def test_sigkill_in_the_stochastic_part_then_resume(tmp_path):
+    import dataclasses
+
+    path = tmp_path / "s.yaml"
+    path.write_text(STOCHASTIC_STUDY)
+    ref = run_study(load_study(path), tmp_path / "ref.h5", jobs=1, quiet=True).store
+    with open_store(ref) as r:
+        want = r.stochastic()
+    for delay in (2.0, 4.0, 6.0):
+        out = tmp_path / f"s{delay}.h5"
+        proc = gearsweep("run", path, "--out", out, "-q", "-j", 2)
+        time.sleep(delay)
+        proc.kill()
+        proc.wait()
+        assert_no_orphans(proc.pid)
+        resume(path, out)
+        with open_store(out) as r:
+            got = r.stochastic()
+        for name in ("monte_carlo", "quadrature", "lle_map", "curve"):
+            a, b = getattr(want, name), getattr(got, name)
+            for f in dataclasses.fields(a):
+                np.testing.assert_array_equal(getattr(a, f.name), getattr(b, f.name))

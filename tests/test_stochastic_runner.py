@@ -177,3 +177,33 @@ def test_verified_quadrature_within_the_monte_carlo_interval(tmp_path):
             for key in ("lle_mean", "lle_std"):
                 lo, hi = _mc_interval(mc, i, j, key)
                 assert lo - resolution <= getattr(q, key)[i, j] <= hi + resolution, (key, i, j)
+
+
+@pytest.mark.parametrize("stop_after", [2, 6])
+def test_interrupted_stochastic_part_resumes_to_the_same_record(tmp_path, monkeypatch, stores,
+                                                                 stop_after):
+    """An interrupt inside the stochastic part (map, verification, Monte Carlo, σc) leaves the
+    finished tasks in the journal; --resume replays them and ends with the same record."""
+    import gearsweep.runner.interrupt as interrupt
+    from gearsweep.runner.stochastic import StochasticDriver
+
+    original = StochasticDriver.evaluate
+    calls = [0]
+
+    def evaluate(self, values, phase):
+        out = original(self, values, phase)
+        calls[0] += 1
+        if calls[0] == stop_after:
+            interrupt._handler(2, None)
+        return out
+
+    study = resolve_study(RAW)
+    out = tmp_path / "r.h5"
+    monkeypatch.setattr(StochasticDriver, "evaluate", evaluate)
+    first = run_study(study, out, jobs=1, quiet=True)
+    monkeypatch.undo()
+    assert first.interrupted
+    with open_store(out) as r:
+        assert r.header().journal_records > 0 and r.stochastic() is None
+    run_study(study, out, jobs=1, quiet=True, resume=True)
+    _assert_records_equal(_record(stores[0]), _record(out))

@@ -11,16 +11,14 @@ continuation line). What it guarantees, whatever the backend:
 * SIGINT/SIGTERM (see :mod:`gearsweep.runner.interrupt`) are noticed within
   :data:`POLL_S` and raise :class:`~gearsweep.runner.interrupt.Interrupted` in the parent;
   leaving the pool on an exception kills the loky workers at once;
-* loky workers ignore SIGINT (the parent decides) and exit by themselves within a second of
-  their parent's death (even by SIGKILL), so no run leaves orphaned workers.
+* loky workers ignore SIGINT (the parent decides) and die with their parent, even when it is
+  killed by SIGKILL while they start (:mod:`gearsweep.workers`), so no run leaves orphans.
 """
 
 from __future__ import annotations
 
 import os
-import signal
 import threading
-import time
 from collections import deque
 from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, Future, wait
@@ -29,28 +27,13 @@ from typing import Any
 
 import gearsweep.runner.interrupt as interrupt
 from gearsweep.runner.tasks import execute
+from gearsweep.workers import init_worker
 
 #: tries of one task before it is recorded as failed because its worker died
 MAX_ATTEMPTS = 3
 #: how often the parent looks for signals while waiting for results, s
 POLL_S = 0.2
-#: how often a worker checks that its parent is alive, s
-WATCH_S = 0.25
-
 OnResult = Callable[[Any, Any], Iterable[Any] | None]
-
-
-def _watch_parent(parent_pid: int) -> None:
-    while True:
-        if os.getppid() != parent_pid:
-            os._exit(0)
-        time.sleep(WATCH_S)
-
-
-def init_worker(parent_pid: int) -> None:
-    """Run in every loky worker at start: ignore SIGINT, exit when the parent is gone."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True).start()
 
 
 class RunError(Exception):
