@@ -6,7 +6,7 @@
 # Values stated by the seed: fm = 0.5, fv amplitude 2.092, ε = 0.2, ωh = 1, ζh = 0.05.
 # Values the seed leaves open, and where ours come from:
 #   d3 = 0.634: the seed's table gives E[LLE] = −0.0317 at σ² = 0 (μ = 0.9). While contact is
-#       never lost the variational equation is linear with exponents −ζh·d3 (DESIGN.md), so
+#       never lost the variational equation is linear with exponents −ζh·d3 (docs/models.md), so
 #       d3 = 0.0317 / 0.05 = 0.634 (e.g. αn = 20°, βm ≈ 47.6°). This is read from the seed's
 #       own number, not fitted to its critical backlash values.
 #   phases: 0 for stiffness and force (the seed gives none); fv at the mesh frequency (ωF = ωh).

@@ -1,5 +1,6 @@
 # Variant of configs/sbg_backlash.yaml with d3 = 1 (the plain form of the reduced equation,
-# κh d3 = κh, as in SPEC.md's example) instead of the d3 = 0.634 read from the seed's E[LLE].
+# κh d3 = κh, as in the study-file example of the product contract) instead of the d3 = 0.634
+# read from the seed's E[LLE].
 # Everything else is the seed's §2 / §3 study. With d3 = 1 the model has a chaotic band
 # (b ≈ 1.80-2.0, with small windows near 1.71-1.79), so the chaotic index, the critical
 # backlash values and the critical variance σc²(μ) are not trivially 0 / not reached.

@@ -1,4 +1,4 @@
-"""Command line (SPEC.md, "Command line"). Thin: parse, call, print, choose the exit code.
+"""Command line (README, "Use"). Thin: parse, call, print, choose the exit code.
 
 Heavy modules (numba, h5py, matplotlib, joblib) are imported inside the commands, so
 ``gearsweep --help`` and ``gearsweep validate`` start fast and compile nothing.

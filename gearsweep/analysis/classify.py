@@ -1,6 +1,6 @@
 """Motion classification of one parameter point from its Poincaré samples and LLE.
 
-DESIGN.md, "Motion classification": period-k from the recurrence of the stroboscopic samples
+Motion classification: period-k from the recurrence of the stroboscopic samples
 within a tolerance, chaos from a positive largest Lyapunov exponent, quasi-periodic where the
 exponent is ~0 and no period is found. The largest exponent of a forced periodic orbit is
 negative, not zero (time is not a state), so a periodic point is recognised by its samples.

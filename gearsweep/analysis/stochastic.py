@@ -1,6 +1,6 @@
 """Stochastic assembly backlash: chaotic index, LLE statistics and critical variance.
 
-Seed 000 §3 (DESIGN.md, "Stochastic backlash"). The backlash of a batch of gear pairs is a
+Seed 000 §3 (docs/store.md, "The stochastic group"). The backlash of a batch of gear pairs is a
 random variable B (normal in the paper, B ~ N(μ, σ²)); the chaotic index of the batch is
 
     R(μ, σ²) = P(B chaotic) = ∫ 1[b chaotic] p(b; μ, σ²) db      (§3.1, ×100 %)

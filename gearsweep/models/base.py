@@ -21,7 +21,7 @@ A gear model is one module in :mod:`gearsweep.models` that defines
 
 The branch signs ``s`` make a piecewise-smooth field smooth inside each integration sub-step:
 the integrator locates every sign change of ``g`` and restarts the step there, so the RK stages
-of one sub-step never mix branches (DESIGN.md, "Backlash kinks").
+of one sub-step never mix branches (docs/models.md).
 """
 
 from __future__ import annotations

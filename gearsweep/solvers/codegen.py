@@ -3,7 +3,7 @@
 Why generate source: numba's cache does not work for a kernel that receives the model's
 functions as arguments (a cache miss and a new cache file in every process), nor for a jitted
 wrapper that closes over them ("uses dynamic globals"). A kernel that calls the model's
-functions as *module globals* caches fine (DESIGN.md). So for each model we write a copy of the
+functions as *module globals* caches fine. So for each model we write a copy of the
 engine template :mod:`gearsweep.solvers.rk4_switching` whose import line points at the model's
 module (its five functions and its sizes DIM, N_EXCITATION, N_SWITCH, N_OBSERVABLES, which
 become compile-time constants), into a kernel directory, and import it from there. The file is

@@ -10,7 +10,7 @@ test that fails when the document and this module drift apart.
 
 Groups
 ------
-``ROOT``            root attributes of the file (SPEC.md, "Result store")
+``ROOT``            root attributes of the file
 ``SWEEP_LINE``      ``/sweep/<line>``: one sweep line, one row per swept value
 ``KEPT_POINT``      ``/points/<i>``: one ``points:`` entry with its time history
 ``RUN``             ``/run``: bookkeeping of an interrupted and resumed run
