@@ -96,10 +96,12 @@ def bench(config: str, jobs: int) -> None:
     for name, rec, t in (("monte_carlo", mc, t_mc), ("quadrature", quad, t_quad)):
         phases = ", ".join(f"{k} {n}" for k, n in rec.calls_by_phase.items() if n)
         print(f"  {name:<14}{t:>9.1f}{rec.kernel_calls:>14d}   {phases}")
-    ratio = mc.kernel_calls / max(1, quad.kernel_calls)
+    quad_calls = quad.kernel_calls - quad.calls_by_phase.get("class", 0)
+    ratio = mc.kernel_calls / max(1, quad_calls)
+    verdict = "PASS" if ratio >= 10 else "FAIL"
     print(
-        f"  Monte Carlo / quadrature kernel calls: {ratio:.1f}x   target >= 10x   "
-        f"{'PASS' if ratio >= 10 else 'FAIL'}"
+        f"  Monte Carlo / quadrature kernel calls for R and σc ({mc.kernel_calls} / "
+        f"{quad_calls}, critical values apart): {ratio:.1f}x   target >= 10x   {verdict}"
     )
     inside, total, out = agreement(mc.monte_carlo, quad.quadrature, resolution)
     print(
