@@ -198,12 +198,14 @@ class StochasticDriver:
         vlo, vhi = self._valid_range(lo, hi)
         if not positive.size or not vlo < vhi:
             return m, {}, []
-        base = {
-            i: sto.VerificationProposal(
-                self.spec.distribution, float(mu), positive, self.lower, vlo, vhi
-            )
-            for i, mu in enumerate(self.means)
-        }
+        base = {}
+        for i, mu in enumerate(self.means):
+            try:
+                base[i] = sto.VerificationProposal(
+                    self.spec.distribution, float(mu), positive, self.lower, vlo, vhi
+                )
+            except ValueError:  # no probability on the map: nothing to verify there
+                continue
         proposals: dict[int, sto.VerificationProposal] = dict(base)
         spacing = (hi - lo) / max(q.grid_points - 1, 1)
         pad = 2.0 * max(q.refine_tolerance, q.tolerance)
@@ -301,9 +303,12 @@ class StochasticDriver:
         ok = ver.ev.status == st.OK
         if ok.sum() < 2:
             return est
-        cv = sto.control_variate_statistics(
-            m, dist, ver.proposal, ver.x[ok], ver.ev.lle[ok], ver.ev.chaotic[ok], conf
-        )
+        try:
+            cv = sto.control_variate_statistics(
+                m, dist, ver.proposal, ver.x[ok], ver.ev.lle[ok], ver.ev.chaotic[ok], conf
+            )
+        except ValueError:  # the cell has no probability on the map
+            return est
         est.update({k: cv[k] for k in ("chaotic_index", "lle_mean", "lle_std", "ess", *_QUAD_CI)})
         # the corrected R is unbiased but may leave [0, 100] % when the correction is noisy;
         # a share of pairs outside it means nothing to a reader, so it is clipped

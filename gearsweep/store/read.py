@@ -287,7 +287,8 @@ class StoreReader:
         return StoreHeader(self.path, self.partial, **values, journal_records=journal)
 
     def line_names(self) -> list[str]:
-        """Sweep lines, as paths under /sweep (``forward``, ``independent`` …)."""
+        """Sweep lines, as paths under /sweep, in display order: independent, forward,
+        backward (within each parent group), others by name."""
         sweep = self._f.get("sweep")
         if not isinstance(sweep, h5py.Group):
             return []
@@ -297,7 +298,7 @@ class StoreReader:
                 names.append(name) if isinstance(obj, h5py.Group) and "values" in obj else None
             )
         )
-        return names
+        return sorted(names, key=_line_order)
 
     def line(self, name: str) -> LineData:
         group = self._f[f"sweep/{name}"]
@@ -323,6 +324,14 @@ class StoreReader:
         if not isinstance(group, h5py.Group):
             return None
         return _stochastic_record(group)
+
+
+_DIRECTIONS = {"independent": 0, "forward": 1, "backward": 2}
+
+
+def _line_order(name: str) -> tuple:
+    parent, _, leaf = name.rpartition("/")
+    return (parent, _DIRECTIONS.get(leaf, len(_DIRECTIONS)), leaf)
 
 
 def _stochastic_record(group: h5py.Group) -> StochasticRecord:
