@@ -231,19 +231,9 @@ def test_stochastic_run_table_plot(tmp_path):
 
 
 def test_full_disk_exits_74_and_keeps_the_partial_store(study_file, tmp_path, monkeypatch):
-    import errno
-    import os
+    from conftest import fill_disk_after
 
-    real = os.pwrite
-    calls = [0]
-
-    def filling(fd, data, offset):
-        calls[0] += 1
-        if calls[0] > 30:
-            raise OSError(errno.ENOSPC, "No space left on device")
-        return real(fd, data, offset)
-
-    monkeypatch.setattr(os, "pwrite", filling)
+    fill_disk_after(monkeypatch, 30)
     out = tmp_path / "full.h5"
     r = invoke("run", study_file, "--out", out, "-j", "1", "-q")
     assert r.exit_code == 74 and "the disk is full" in r.output and "--resume" in r.output

@@ -236,24 +236,14 @@ def test_dask_backend_matches_loky(tmp_path):
 def test_full_disk_stops_the_run_and_the_partial_store_resumes(tmp_path, monkeypatch):
     """ENOSPC while rows are written: StoreWriteError (exit 74 on the command line), the
     partial store stays consistent, and once there is room --resume completes it."""
-    import errno
-    import os
+    from conftest import fill_disk_after
 
     from gearsweep.store import StoreWriteError
 
     study = small(run={"batch_size": 2})
     full = run_study(study, tmp_path / "full.h5", jobs=1, quiet=True)
-    real = os.pwrite
-    calls = [0]
-
-    def filling(fd, data, offset):
-        calls[0] += 1
-        if calls[0] > 60:
-            raise OSError(errno.ENOSPC, "No space left on device")
-        return real(fd, data, offset)
-
     out = tmp_path / "d.h5"
-    monkeypatch.setattr(os, "pwrite", filling)
+    fill_disk_after(monkeypatch, 60)
     with pytest.raises(StoreWriteError, match="the disk is full"):
         run_study(study, out, jobs=1, quiet=True)
     monkeypatch.undo()

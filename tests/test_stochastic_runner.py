@@ -180,8 +180,9 @@ def test_verified_quadrature_within_the_monte_carlo_interval(tmp_path):
 
 
 @pytest.mark.parametrize("stop_after", [2, 6])
-def test_interrupted_stochastic_part_resumes_to_the_same_record(tmp_path, monkeypatch, stores,
-                                                                 stop_after):
+def test_interrupted_stochastic_part_resumes_to_the_same_record(
+    tmp_path, monkeypatch, stores, stop_after
+):
     """An interrupt inside the stochastic part (map, verification, Monte Carlo, σc) leaves the
     finished tasks in the journal; --resume replays them and ends with the same record."""
     import gearsweep.runner.interrupt as interrupt
