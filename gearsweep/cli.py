@@ -16,7 +16,6 @@ import sys
 from pathlib import Path
 
 import click
-import numpy as np
 
 EXIT_FAILED_POINTS = 1
 EXIT_BAD_INPUT = 2
@@ -54,7 +53,9 @@ def main() -> None:
 
 
 def entry() -> None:
-    """Console entry point: Ctrl-C before a run has started exits 130, not 1 ("Aborted!")."""
+    """The command line (see :mod:`gearsweep.__main__`, which calls it): click's own
+    exceptions become their messages and exit codes; an interrupt outside a run exits 130
+    (click would print "Aborted!" and exit 1)."""
     try:
         code = main.main(standalone_mode=False)
     except (click.exceptions.Abort, KeyboardInterrupt):
@@ -308,6 +309,8 @@ def _info_line(line) -> str:
 
 
 def _info_stochastic(sto) -> list[str]:
+    import numpy as np
+
     out = [
         f"stochastic {sto.parameter} ~ {sto.distribution}, method {sto.method}: "
         f"{sto.mean.size} means x {sto.variance.size} variances, N = {sto.samples}; "

@@ -48,7 +48,7 @@ def reference(study_file):
 def gearsweep(*args, **kwargs) -> subprocess.Popen:
     """`gearsweep ARGS` in a new session (its own process group), as a terminal starts it."""
     return subprocess.Popen(
-        [sys.executable, "-m", "gearsweep.cli", *map(str, args)],
+        [sys.executable, "-m", "gearsweep", *map(str, args)],
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         start_new_session=True,
@@ -157,13 +157,17 @@ def test_sigterm_exits_143_and_resumes(tmp_path, study_file, reference):
     assert_same_sweep(reference, out)
 
 
-def test_ctrl_c_before_the_run_starts_exits_130(tmp_path, study_file):
+@pytest.mark.parametrize("delay", [0.1, 0.3, 0.6])
+def test_ctrl_c_while_starting_exits_130(tmp_path, study_file, delay):
+    """Ctrl-C while the command imports, loads the study or compiles: exit 130 at once, no
+    traceback (a KeyboardInterrupt inside an import used to surface as another error)."""
     proc = gearsweep("run", study_file, "--out", tmp_path / "e.h5", "-q")
-    time.sleep(0.3)
+    time.sleep(delay)
     os.killpg(proc.pid, signal.SIGINT)
     output = proc.communicate(timeout=60)[0].decode()
     assert proc.returncode == 130, output
     assert "Traceback" not in output and "Aborted" not in output
+    assert_no_orphans(proc.pid)
 
 
 def _kill_and_resume(tmp_path, study_file, reference, delay: float) -> None:
