@@ -46,6 +46,7 @@ __all__ = [
     "LLEMap",
     "MapPrediction",
     "VerificationProposal",
+    "chaotic_flag_candidates",
     "chaotic_intervals",
     "clopper_pearson",
     "control_variate_statistics",
@@ -722,7 +723,20 @@ def refine_candidates(m: LLEMap, tolerance: float) -> np.ndarray:
     if not tolerance > 0.0:
         raise ValueError(f"`tolerance` must be > 0, got {tolerance!r}")
     v = m.values
-    sel = _state_changes(m) & (np.diff(v) > tolerance)
+    return _midpoints(v, _state_changes(m) & (np.diff(v) > tolerance))
+
+
+def chaotic_flag_candidates(m: LLEMap, tolerance: float, lo: float, hi: float) -> np.ndarray:
+    """Like :func:`refine_candidates` for the changes of the chaotic flag only (what R needs),
+    restricted to the intervals that reach into [lo, hi] (where the densities have mass)."""
+    v, chaotic = m.values, m.chaotic
+    sel = (chaotic[1:] != chaotic[:-1]) & (np.diff(v) > tolerance)
+    sel &= (v[1:] >= lo) & (v[:-1] <= hi)
+    return _midpoints(v, sel)
+
+
+def _midpoints(v: np.ndarray, sel: np.ndarray) -> np.ndarray:
+    """Midpoints of the selected intervals (v[i], v[i+1]), ascending."""
     mid = 0.5 * (v[:-1][sel] + v[1:][sel])
     # spacing at the float resolution: the midpoint may equal an end; nothing left to split
     keep = (mid > v[:-1][sel]) & (mid < v[1:][sel])

@@ -167,7 +167,9 @@ class StochasticDriver:
             "windows",
             lambda mm: inside(sto.refine_candidates(mm, max(q.refine_tolerance, q.tolerance))),
         )
-        return self._bisect(m, "sign", lambda mm: _sign_candidates(mm, q.tolerance, lo, hi))
+        return self._bisect(
+            m, "sign", lambda mm: sto.chaotic_flag_candidates(mm, q.tolerance, lo, hi)
+        )
 
     def build_map(self, lo: float, hi: float) -> sto.LLEMap:
         grid = np.linspace(lo, hi, self.spec.quadrature.grid_points)
@@ -220,7 +222,7 @@ class StochasticDriver:
             ev = self.evaluate(np.concatenate(list(draws.values())), "verification")
             suspects, add_x, add_ev = {}, [], []
             for k, (i, x) in enumerate(draws.items()):
-                evi = _take(ev, slice(k * ver.draws, (k + 1) * ver.draws))
+                evi = ev.take(slice(k * ver.draws, (k + 1) * ver.draws))
                 bad = sto.disagreements(
                     m.predict(x), evi.lle, evi.motion, evi.period, ver.lle_tolerance
                 )
@@ -231,7 +233,7 @@ class StochasticDriver:
                     suspects[i] = x[bad]
                     ok = bad & (evi.status == st.OK)
                     add_x.append(x[ok])
-                    add_ev.append(_take(evi, ok))
+                    add_ev.append(evi.take(ok))
             if add_x:
                 m = self.refine(
                     self._merge(m, np.concatenate(add_x), Evaluations.concatenate(add_ev))
@@ -508,21 +510,6 @@ _QUAD_CELL = (
 )
 _QUAD_CI = ("chaotic_index_ci", "lle_mean_ci", "lle_std_ci")
 _DRAW_FIELDS = (("lle", np.nan, float), ("motion", 0, np.int8), ("status", 0, np.int32))
-
-
-def _take(ev: Evaluations, sel) -> Evaluations:
-    return Evaluations(ev.lle[sel], ev.motion[sel], ev.period[sel], ev.status[sel])
-
-
-def _sign_candidates(m: sto.LLEMap, tolerance: float, lo: float, hi: float) -> np.ndarray:
-    """Midpoints of adjacent map points on either side of a chaotic-flag change, wider than
-    ``tolerance`` and inside [lo, hi]: the bisection that the chaotic index needs."""
-    chaotic = m.chaotic
-    v = m.values
-    sel = (chaotic[1:] != chaotic[:-1]) & (np.diff(v) > tolerance)
-    sel &= (v[1:] >= lo) & (v[:-1] <= hi)
-    mid = 0.5 * (v[:-1][sel] + v[1:][sel])
-    return mid[(mid > v[:-1][sel]) & (mid < v[1:][sel])]
 
 
 def mc_sigma_max(

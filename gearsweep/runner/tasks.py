@@ -240,6 +240,10 @@ class Evaluations:
     def chaotic(self) -> np.ndarray:
         return is_chaotic(self.motion)
 
+    def take(self, sel) -> Evaluations:
+        """The points selected by ``sel`` (a slice, mask or index array)."""
+        return Evaluations(self.lle[sel], self.motion[sel], self.period[sel], self.status[sel])
+
     @classmethod
     def concatenate(cls, parts: list[Evaluations]) -> Evaluations:
         if not parts:
