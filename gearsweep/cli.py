@@ -274,6 +274,10 @@ def _info_lines(reader) -> list[str]:
     ]
     if h.derived_params:
         out.append("derived   " + ", ".join(f"{k} = {v:.6g}" for k, v in h.derived_params.items()))
+    if h.physical_params:
+        out.append(
+            "physical  " + ", ".join(f"{k} = {v:.6g}" for k, v in h.physical_params.items())
+        )
     for line in reader.lines():
         out.append(_info_line(line))
     points = reader.points()
@@ -355,23 +359,61 @@ def info(store) -> None:
 @click.argument("name", required=False)
 def models(name) -> None:
     """List the models, or one model's parameters with meaning, unit, default and source."""
-    from gearsweep.models import get_model, model_names
+    from gearsweep.models import (
+        ModelLoadError,
+        canonical_name,
+        get_model,
+        is_plugin_spec,
+        model_names,
+    )
 
     if name is None:
         for n in model_names():
             click.echo(f"{n:<12} {get_model(n).title}")
         return
     try:
-        m = get_model(name)
+        m = get_model(canonical_name(name) if is_plugin_spec(name) else name)
     except KeyError:
-        _fail(f"unknown model {name!r}; registered models: {', '.join(model_names())}")
-    click.echo(f"{m.name}: {m.title}")
-    click.echo(f"state: {', '.join(m.state_names)}; observables: {', '.join(m.observables)}\n")
+        _fail(
+            f"unknown model {name!r}; registered models: {', '.join(model_names())}; or a "
+            "plug-in model file (./models/mine.py) or dotted path (pkg.mod:MODEL)"
+        )
+    except ModelLoadError as exc:
+        _fail(f"plug-in model {exc}")
+    for line in _model_lines(m):
+        click.echo(line)
+
+
+def _model_lines(m) -> list[str]:
+    """What ``gearsweep models NAME`` prints: sizes, surfaces, parameters, physical inputs."""
+    out = [f"{m.name}: {m.title}", f"module: {m.module}"]
+    out.append(f"state ({m.dim}): {', '.join(m.state_names)}")
+    out.append(f"observables: {', '.join(m.observables)}")
+    if m.n_switch:
+        kinds = ", ".join(
+            f"{n} ({k})" for n, k in zip(m.switch_name_list(), m.switch_kind_list(), strict=True)
+        )
+        out.append(f"switching surfaces ({m.n_switch}): {kinds}")
+    else:
+        out.append("switching surfaces: none (a smooth model)")
+    out.append(
+        "steps per period `auto`: "
+        + ("from the model's fastest frequency" if m.step_scales else "256 (no step scales)")
+    )
+    out.append("")
     for p in m.parameters:
         default = "null" if p.default is None else p.default
-        click.echo(f"{p.name}  [{p.unit}]  default {default}")
-        click.echo(f"    {p.meaning}")
-        click.echo(f"    source: {p.source}")
+        out.append(f"{p.name}  [{p.unit}]  default {default}  ({p.kind})")
+        out.append(f"    {p.meaning}")
+        out.append(f"    source: {p.source}")
+    if m.physical is not None:
+        out += ["", f"model.physical (converted to {', '.join(m.physical.produces)}):"]
+        if m.physical.doc:
+            out.append(f"    {m.physical.doc}")
+        for p in m.physical.parameters:
+            out.append(f"{p.name}  [{p.unit}]  default {p.default}")
+            out.append(f"    {p.meaning}")
+    return out
 
 
 # ------------------------------------------------------------------------------ table

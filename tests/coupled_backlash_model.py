@@ -14,12 +14,6 @@ import numpy as np
 from gearsweep.jit import kernel_inline
 from gearsweep.models.base import Model, Parameter
 
-DIM = 4
-N_EXCITATION = 1
-N_SWITCH = 2
-N_OBSERVABLES = 1
-
-
 @kernel_inline
 def excitation(tau, p, e):
     e[0] = p[3] * math.cos(p[4] * tau)
@@ -60,13 +54,13 @@ def jacobian(y, e, p, s, jac):
 
 
 @kernel_inline
-def switching(y, p, g):
+def switching(tau, y, p, g):
     g[0] = y[0] - y[2] - p[2]
     g[1] = y[0] - y[2] + p[2]
 
 
 @kernel_inline
-def observables(y, p, out):
+def observables(tau, y, e, p, out):
     out[0] = y[0] - y[2]
 
 
@@ -90,9 +84,9 @@ MODEL = Model(
             "omega", "forcing frequency", "-", 1.2, "tests", minimum=0.0, exclusive_minimum=True
         ),
     ],
-    dim=DIM,
-    n_excitation=N_EXCITATION,
-    n_switch=N_SWITCH,
+    dim=4,
+    n_excitation=1,
+    n_switch=2,
     observables=["relative_displacement"],
     observable_units=["-"],
     observable_labels=["x1 − x2"],

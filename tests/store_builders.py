@@ -337,6 +337,8 @@ def header(study: str, model: str = "sbg_mesh", schema_version: int = SCHEMA_VER
         "command": "gearsweep run test.yaml",
         "versions": {"python": "3"},
         "derived_params": {},
+        "model_params": {},
+        "physical_params": {},
         "jobs": 1,
         "jobs_used": 1,
         "backend": "loky",

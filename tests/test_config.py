@@ -192,7 +192,9 @@ def test_minimal_study_gets_every_default(tmp_path):
     assert params.as_dict()["stiffness_harmonics"] == [[0.2, 0.0]]
     assert study.solver == Solver(
         method="rk4",
-        steps_per_period=256,
+        steps_per_period="auto",
+        auto_min_steps=64,
+        auto_steps_per_fastest_period=50,
         transient_periods=500,
         periods=2000,
         initial_state=None,
@@ -201,6 +203,7 @@ def test_minimal_study_gets_every_default(tmp_path):
     )
     assert study.analysis.poincare == Poincare(observables=("mesh_displacement",), max_points=200)
     assert study.analysis.lyapunov == Lyapunov(exponents=1)
+    assert study.analysis.lyapunov.method == "variational"
     assert study.analysis.rms is True
     assert study.analysis.classify == Classify(
         period_tolerance=1e-6, max_period=32, lle_zero_tolerance=0.002
@@ -477,7 +480,7 @@ def test_reference_lists_every_section_and_key():
         "### `model.params` of `sbg_mesh`",
     ):
         assert title + "\n" in reference
-    assert "| `steps_per_period` | `256` | integer >= 8, at most 1000000 |" in reference
+    assert "| `steps_per_period` | `auto` | `auto`, or an integer >= 8, at most 1000000 |" in reference
     assert "threshold" not in reference
 
 
@@ -540,7 +543,8 @@ def test_unknown_nested_key_suggests(tmp_path):
     assert message == (
         f"{tmp_path / 'study.yaml'}: unknown key `solver.step_per_period` (value 256). "
         "Did you mean `steps_per_period`? Valid keys under `solver`: method, steps_per_period, "
-        "transient_periods, periods, initial_state, locate_switching, max_switches_per_step."
+        "auto_min_steps, auto_steps_per_fastest_period, transient_periods, periods, "
+        "initial_state, locate_switching, max_switches_per_step."
     )
 
 

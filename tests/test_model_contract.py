@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from gearsweep.models import get_model, model_names
-from gearsweep.models.base import HARMONICS, SCALAR, Model
+from gearsweep.models.base import HARMONICS, SCALAR, TABLE, Model
 
 NAMES = model_names()
 FUNCTIONS = ("excitation", "rhs", "jacobian", "switching", "observables")
@@ -40,18 +40,26 @@ def test_registry_is_not_empty():
         get_model("no_such_model")
 
 
-def test_sizes_agree_with_module(model):
+def test_sizes_declared_once(model):
+    """Sizes live in the Model only; the generated kernel takes them from there."""
+    from gearsweep.solvers.codegen import kernel_source
+
     mod = _module(model)
     assert model.name in NAMES and get_model(model.name) is model
     assert mod.MODEL is model
-    assert model.dim == mod.DIM > 0
-    assert model.n_excitation == mod.N_EXCITATION >= 0
-    assert model.n_switch == mod.N_SWITCH >= 0
-    assert len(model.observables) == mod.N_OBSERVABLES > 0
+    assert model.contract_errors() == []
+    for const in ("DIM", "N_EXCITATION", "N_SWITCH", "N_OBSERVABLES"):
+        assert not hasattr(mod, const), f"{const} is declared in the Model, not the module"
+    src = kernel_source(model, 1)
+    assert f"\nDIM = {model.dim}\n" in src
+    assert f"\nN_SWITCH = {model.n_switch}\n" in src
+    assert f"\nN_OBSERVABLES = {len(model.observables)}\n" in src
     assert len(model.observable_units) == len(model.observables)
     assert len(model.state_names) == model.dim
     assert len(set(model.observables)) == len(model.observables)
     assert len(set(model.state_names)) == model.dim
+    assert len(model.switch_kind_list()) == model.n_switch
+    assert len(set(model.switch_name_list())) == model.n_switch
     for fname in FUNCTIONS:
         assert callable(getattr(mod, fname)), fname
     assert model.title and model.module
@@ -64,7 +72,7 @@ def test_parameter_table_documented(model):
         for attr in ("name", "meaning", "unit", "source"):
             value = getattr(par, attr)
             assert isinstance(value, str) and value.strip(), f"{par.name}.{attr} is empty"
-        assert par.kind in (SCALAR, HARMONICS), par.name
+        assert par.kind in (SCALAR, HARMONICS, TABLE), par.name
         if par.minimum is not None and par.maximum is not None:
             assert par.minimum <= par.maximum, par.name
     assert set(model.scalar_parameter_names()) <= set(names)
@@ -121,7 +129,7 @@ def test_numba_functions_shapes_and_finiteness(model):
     mod.excitation(0.3, p, e)
     assert np.all(np.isfinite(e))
     g = np.full(model.n_switch, np.nan)
-    mod.switching(y, p, g)
+    mod.switching(0.3, y, p, g)
     assert np.all(np.isfinite(g))
     s = np.where(g >= 0.0, 1.0, -1.0)
     dy = np.full(model.dim, np.nan)
@@ -131,7 +139,7 @@ def test_numba_functions_shapes_and_finiteness(model):
     mod.jacobian(y, e, p, s, jac)
     assert np.all(np.isfinite(jac))
     out = np.full(len(model.observables), np.nan)
-    mod.observables(y, p, out)
+    mod.observables(0.3, y, e, p, out)
     assert np.all(np.isfinite(out))
 
 

@@ -40,25 +40,25 @@ def _params(**overrides) -> dict:
 
 def _signs(y: np.ndarray, p: np.ndarray) -> np.ndarray:
     """Branch signs as the kernel sets them: +1 where g_i >= 0, else -1."""
-    g = np.empty(sm.N_SWITCH)
-    sm.switching(y, p, g)
+    g = np.empty(MODEL.n_switch)
+    sm.switching(0.0, y, p, g)
     return np.where(g >= 0.0, 1.0, -1.0)
 
 
 def _rhs(y, e, p, s) -> np.ndarray:
-    dy = np.empty(sm.DIM)
+    dy = np.empty(MODEL.dim)
     sm.rhs(np.asarray(y, float), np.asarray(e, float), p, np.asarray(s, float), dy)
     return dy
 
 
 def _jac(y, e, p, s) -> np.ndarray:
-    jac = np.empty((sm.DIM, sm.DIM))
+    jac = np.empty((MODEL.dim, MODEL.dim))
     sm.jacobian(np.asarray(y, float), np.asarray(e, float), p, np.asarray(s, float), jac)
     return jac
 
 
 def _excitation(tau: float, p: np.ndarray) -> np.ndarray:
-    e = np.empty(sm.N_EXCITATION)
+    e = np.empty(MODEL.n_excitation)
     sm.excitation(float(tau), p, e)
     return e
 
@@ -225,7 +225,7 @@ def test_jacobian_vs_finite_differences_each_branch(s):
     p = MODEL.pack(RICH)
     rng = np.random.default_rng(12)
     for _ in range(8):
-        y = rng.normal(scale=1.5, size=sm.DIM)
+        y = rng.normal(scale=1.5, size=MODEL.dim)
         e = _excitation(rng.uniform(0, 10), p)
         jac = _jac(y, e, p, s)
         np.testing.assert_allclose(jac, _central_jacobian(y, e, p, s), rtol=1e-8, atol=1e-9)
@@ -239,7 +239,7 @@ def test_jacobian_vs_finite_differences_each_branch(s):
 def test_switching_functions():
     p = MODEL.pack(RICH)
     g = np.empty(2)
-    sm.switching(np.array([1.1, -7.0]), p, g)
+    sm.switching(0.0, np.array([1.1, -7.0]), p, g)
     np.testing.assert_allclose(g, [1.1 - 0.8, 1.1 + 0.8], rtol=1e-15)
 
 

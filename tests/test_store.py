@@ -140,6 +140,8 @@ HEADER = {
     "command": "pytest",
     "versions": {},
     "derived_params": {},
+    "model_params": {},
+    "physical_params": {},
     "jobs": 1,
     "jobs_used": 1,
     "backend": "loky",

@@ -8,7 +8,8 @@ classification, the figures, the tables and the stochastic study all use it.
 
 from __future__ import annotations
 
-from gearsweep.config._checks import Bool, Float, Int, Observables, StateCount
+from gearsweep.config._checks import Bool, Choice, Float, Int, Observables, StateCount
+from gearsweep.config._messages import Ctx, KeyPath
 from gearsweep.config._schema import Derived, Section, key, section
 
 
@@ -26,11 +27,36 @@ class Poincare:
     )
 
 
+LYAPUNOV_METHODS = ("variational", "two_trajectory")
+
+
 @section
 class Lyapunov:
-    """Lyapunov exponents from the variational equation."""
+    """Lyapunov exponents: from the variational equation (tangent vectors with saltation
+    matrices at the events), or the largest one from two nearby trajectories."""
 
     exponents: int = key(1, StateCount(0), "leading exponents computed: 1 = largest only, 0 = none")
+    method: str = key(
+        "variational",
+        Choice(LYAPUNOV_METHODS),
+        "`variational`: tangent vectors, QR every period (Benettin et al. 1980); "
+        "`two_trajectory`: a second trajectory at distance `separation`, renormalized every "
+        "period (an independent check of the largest exponent; needs exponents <= 1)",
+    )
+    separation: float = key(
+        1e-8,
+        Float(0.0, 1e-3, exclusive_min=True),
+        "`two_trajectory`: distance of the second trajectory (Euclidean, state units)",
+    )
+
+    def cross_check(self, ctx: Ctx, path: KeyPath) -> None:
+        if self.method == "two_trajectory" and self.exponents > 1:
+            raise ctx.error(
+                path + ("exponents",),
+                "the two_trajectory method gives the largest exponent only: use exponents: 1 "
+                "(or method: variational for more)",
+                self.exponents,
+            )
 
 
 @section

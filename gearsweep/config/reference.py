@@ -14,7 +14,7 @@ from gearsweep.config._messages import KeyPath, _fmt
 from gearsweep.config._schema import key_specs, subsection
 from gearsweep.config.study import Study
 from gearsweep.models import get_model, model_names
-from gearsweep.models.base import HARMONICS, Parameter
+from gearsweep.models.base import HARMONICS, TABLE, Parameter
 
 _HEADER = ("| key | default | valid | meaning |", "|---|---|---|---|")
 
@@ -52,6 +52,9 @@ def _section_table(path: KeyPath, cls: type) -> list[str]:
 def _parameter_valid(p: Parameter) -> str:
     if p.kind == HARMONICS:
         return "list of `[amplitude, phase_rad]` pairs (`[]` for none)"
+    if p.kind == TABLE:
+        text = "`{file: samples.csv}` (relative to the study file) or `[phase, value]` pairs"
+        return f"`null` or {text}" if p.nullable else text
     text = _range_text("number", p.minimum, p.maximum, p.exclusive_minimum)
     return f"`null` or {text}" if p.nullable else text
 
@@ -62,6 +65,13 @@ def _model_table(name: str) -> list[str]:
     for p in model.parameters:
         meaning = p.meaning + (f" [{p.unit}]" if p.unit and p.unit != "-" else "")
         lines.append(_row(f"`{p.name}`", f"`{_fmt(p.default)}`", _parameter_valid(p), meaning))
+    if model.physical is not None:
+        lines += ["", f"`model.physical` of `{name}`: {model.physical.doc}", "", *_HEADER]
+        for p in model.physical.parameters:
+            meaning = p.meaning + (f" [{p.unit}]" if p.unit and p.unit != "-" else "")
+            lines.append(
+                _row(f"`{p.name}`", f"`{_fmt(p.default)}`", _parameter_valid(p), meaning)
+            )
     return lines
 
 

@@ -2,7 +2,8 @@
 
 Resolution runs the top-level keys in declaration order: ``study``, then ``model`` (which
 every later section checks against), then the others, and last the :class:`Study`'s own
-``cross_check``: the memory estimate of :mod:`gearsweep.config.resources`.
+``cross_check``: the step-size rule (a fixed step must keep h·ω_max <= 2.5) and the memory
+estimate of :mod:`gearsweep.config.resources`.
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ from collections.abc import Sequence
 from dataclasses import field
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from gearsweep.config._checks import Check, Optional, Scope, check_str
 from gearsweep.config._messages import Ctx, KeyPath, _fmt, _type_name
@@ -26,11 +29,14 @@ from gearsweep.config.params import Params
 from gearsweep.config.points import Points
 from gearsweep.config.resources import check_fits
 from gearsweep.config.run import Run
-from gearsweep.config.solver import Solver
+from gearsweep.config.solver import AUTO, MAX_STEP_OMEGA, Solver, least_stable_steps, resolved
 from gearsweep.config.stochastic import Stochastic
 from gearsweep.config.sweep import Sweep
+from gearsweep.models import get_model
 
 STUDY_NAME_LENGTH = 100
+#: sweep values at which the step-size rule is checked, at most
+STEP_CHECK_VALUES = 2001
 _STUDY_NAME = re.compile(rf"[A-Za-z0-9_-][A-Za-z0-9_.-]{{0,{STUDY_NAME_LENGTH - 1}}}")
 
 
@@ -90,10 +96,63 @@ class Study:
     source: str = field(default="<study>", compare=False)
 
     def cross_check(self, ctx: Ctx, path: KeyPath) -> None:
-        """Rules over the whole study: what it must hold has to fit in memory."""
+        """Rules over the whole study: a fixed step must be stable at every point, and what
+        the study must hold has to fit in memory."""
         check_fits(self, ctx)
+        self._check_step_sizes(ctx)
 
-    def point_settings(self, parameter: str | None, value: Any) -> tuple[dict[str, Any], Solver]:
+    def _check_step_sizes(self, ctx: Ctx) -> None:
+        """Refuse a fixed ``steps_per_period`` with h·ω_max > 2.5 anywhere in the study."""
+        model = get_model(self.model.name)
+        if model.step_scales is None:
+            return
+        cases: list[tuple[dict[str, Any], Solver, KeyPath, str]] = []
+        base = self.model.params.as_dict()
+        cases.append((base, self.solver, ("solver", "steps_per_period"), ""))
+        if self.sweep is not None:
+            name = self.sweep.parameter
+            where = ("sweep", "values") if name == "solver.steps_per_period" else (
+                "solver",
+                "steps_per_period",
+            )
+            grid = self.sweep.values
+            if len(grid) > STEP_CHECK_VALUES and grid.explicit is None:
+                # both ends and evenly spaced values between (without building a huge grid)
+                values = np.linspace(float(grid.start), float(grid.stop), STEP_CHECK_VALUES)
+            else:
+                values = grid.values()
+            for v in values:
+                params, solver = self.point_settings(name, v, resolve_steps=False)
+                cases.append((params, solver, where, f" at {name} = {float(v):g}"))
+        for i, entry in enumerate(self.points or ()):
+            cases.append(
+                (self.with_points_overrides(entry), self.solver, ("solver", "steps_per_period"),
+                 f" at points[{i}]")
+            )
+        for params, solver, where, at in cases:
+            n = solver.steps_per_period
+            if n == AUTO:
+                continue
+            least = least_stable_steps(model, params)
+            if least is not None and int(n) < least:
+                omega_max, _ = model.step_scales(params)
+                h_omega = float(model.period(params)) / int(n) * float(omega_max)
+                raise ctx.error(
+                    where,
+                    f"{int(n)} steps per period give h·ω_max = {h_omega:.3g} > "
+                    f"{MAX_STEP_OMEGA}{at} (ω_max = {float(omega_max):.4g}, the model's fastest "
+                    f"linear frequency; RK4 is unstable near 2.8): use at least {least} steps "
+                    "per period, or `auto`",
+                    n,
+                )
+
+    def solver_for(self, params: dict[str, Any], solver: Solver | None = None) -> Solver:
+        """The solver settings of one parameter set, ``auto`` steps made a number."""
+        return resolved(solver or self.solver, get_model(self.model.name), params)
+
+    def point_settings(
+        self, parameter: str | None, value: Any, *, resolve_steps: bool = True
+    ) -> tuple[dict[str, Any], Solver]:
         """Model parameters and solver settings of one point: the study's, with ``parameter``
         set to ``value``.
 
@@ -107,7 +166,8 @@ class Study:
         -------
         (dict, Solver)
             The model parameters as a fresh plain dict (what ``Model.pack`` takes) and the
-            solver settings.
+            solver settings, with ``steps_per_period: auto`` resolved for these parameters
+            (unless ``resolve_steps`` is False).
         """
         params = self.model.params.as_dict()
         solver = self.solver
@@ -118,6 +178,8 @@ class Study:
                 )
             else:
                 params[parameter] = float(value)
+        if resolve_steps:
+            solver = self.solver_for(params, solver)
         return params, solver
 
     def with_points_overrides(self, overrides: Params) -> dict[str, Any]:

@@ -1,16 +1,21 @@
 """Registry of gear models. Each model module defines ``MODEL`` and the numba functions
-listed in :mod:`gearsweep.models.base`."""
+listed in :mod:`gearsweep.models.base`. Besides the registered names, :func:`get_model` takes
+the canonical name of a plug-in model (a file path or a dotted path,
+:mod:`gearsweep.models.plugins`)."""
 
 from __future__ import annotations
 
 import importlib
 
 from gearsweep.models.base import Model, Parameter
+from gearsweep.models.plugins import ModelLoadError, canonical_name, is_plugin_spec, load_plugin
 
 #: registry key -> module path; modules are imported on first use (numba import is slow)
 _MODULES = {
     "sbg_mesh": "gearsweep.models.sbg_mesh",
 }
+#: canonical plug-in name -> its Model (loaded once per process)
+_PLUGINS: dict[str, Model] = {}
 
 
 def register_model(name: str, module: str) -> None:
@@ -28,10 +33,25 @@ def model_names() -> list[str]:
 
 
 def get_model(name: str) -> Model:
-    """The :class:`Model` registered under ``name``; KeyError if there is none."""
-    if name not in _MODULES:
-        raise KeyError(name)
-    return importlib.import_module(_MODULES[name]).MODEL
+    """The :class:`Model` registered under ``name``, or the plug-in model a canonical plug-in
+    name points at; KeyError if there is none, ModelLoadError for a broken plug-in."""
+    if name in _MODULES:
+        return importlib.import_module(_MODULES[name]).MODEL
+    if is_plugin_spec(name):
+        if name not in _PLUGINS:
+            _PLUGINS[name] = load_plugin(name)
+        return _PLUGINS[name]
+    raise KeyError(name)
 
 
-__all__ = ["Model", "Parameter", "get_model", "model_names", "register_model", "unregister_model"]
+__all__ = [
+    "Model",
+    "ModelLoadError",
+    "Parameter",
+    "canonical_name",
+    "get_model",
+    "is_plugin_spec",
+    "model_names",
+    "register_model",
+    "unregister_model",
+]

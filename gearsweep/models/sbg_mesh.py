@@ -22,19 +22,13 @@ import math
 import numpy as np
 
 from gearsweep.jit import kernel_inline
-from gearsweep.models.base import HARMONICS, Model, Parameter
+from gearsweep.models.base import HARMONICS, TABLE, Model, Parameter, table_harmonics
 
 SEED = "seed 000 (spiral bevel, stochastic backlash)"
 
 # Layout of the packed parameter vector p (kept in one place: pack() and the numba functions).
-_ZETA, _D3, _B, _FM, _OMEGA, _OMEGA_F, _NK, _NF, _NE = range(9)
-_HEADER = 9
-
-# Array sizes, compile-time constants of the generated kernel (see gearsweep.solvers.codegen).
-DIM = 2
-N_EXCITATION = 2
-N_SWITCH = 2
-N_OBSERVABLES = 2
+_ZETA, _D3, _B, _FM, _OMEGA, _OMEGA_F, _NK, _NF, _NE, _KMEAN = range(10)
+_HEADER = 10
 
 
 @kernel_inline
@@ -46,7 +40,7 @@ def excitation(tau, p, e):
     nf = int(p[_NF])
     ne = int(p[_NE])
     j = _HEADER
-    kappa = 1.0
+    kappa = p[_KMEAN]
     for r in range(1, nk + 1):
         kappa += p[j] * math.cos(r * omega * tau + p[j + 1])
         j += 2
@@ -93,14 +87,14 @@ def jacobian(y, e, p, s, jac):
 
 
 @kernel_inline
-def switching(y, p, g):
+def switching(tau, y, p, g):
     """g = (λ − b, λ + b)."""
     g[0] = y[0] - p[_B]
     g[1] = y[0] + p[_B]
 
 
 @kernel_inline
-def observables(y, p, out):
+def observables(tau, y, e, p, out):
     """out = (mesh_displacement λ, mesh_velocity λ')."""
     out[0] = y[0]
     out[1] = y[1]
@@ -128,6 +122,17 @@ def _cross_check(params: dict) -> str | None:
         return "`pressure_angle_deg` and `spiral_angle_deg` must be given together"
     if resolve_d3(params) <= 1e-9:  # cos(90°) is 6e-17 in floating point, not 0
         return "d3 = cos αn cos βm must be > 0 (αn and βm below 90°)"
+    table = params.get("stiffness_table")
+    if table is not None:
+        if params["stiffness_harmonics"]:
+            return (
+                "`stiffness_table` replaces `stiffness_harmonics`: give stiffness_harmonics: [] "
+                "with it"
+            )
+        if min(float(v) for _, v in table) <= 0.0:
+            return "`stiffness_table` values are mesh stiffnesses κh and must be > 0"
+    if float(params["table_harmonics"]) != int(params["table_harmonics"]):
+        return "`table_harmonics` must be a whole number"
     return None
 
 
@@ -164,10 +169,20 @@ def periodic_excitation(params: dict) -> bool:
     return (not params.get("force_harmonics")) or _integer_ratio(wf / w) or _integer_ratio(w / wf)
 
 
+def stiffness_terms(params: dict) -> tuple[float, list[tuple[float, float]]]:
+    """(mean, [(a_r, φ_r)]) of κh: 1 and ``stiffness_harmonics``, or the Fourier fit of
+    ``stiffness_table`` with ``table_harmonics`` terms."""
+    table = params.get("stiffness_table")
+    if table is None:
+        return 1.0, [tuple(map(float, h)) for h in params["stiffness_harmonics"]]
+    mean, harmonics = table_harmonics(table, int(params["table_harmonics"]))
+    return mean, [tuple(h) for h in harmonics]
+
+
 def pack(params: dict) -> np.ndarray:
     """Flat float64 parameter vector for the numba functions (layout at the top of the file)."""
     w = float(params["omega"])
-    kh = [tuple(map(float, h)) for h in params["stiffness_harmonics"]]
+    kappa_mean, kh = stiffness_terms(params)
     fh = [tuple(map(float, h)) for h in params["force_harmonics"]]
     eh = [tuple(map(float, h)) for h in params["error_harmonics"]]
     p = [
@@ -180,12 +195,29 @@ def pack(params: dict) -> np.ndarray:
         float(len(kh)),
         float(len(fh)),
         float(len(eh)),
+        kappa_mean,
     ]
     for a, phi in kh + fh:
         p += [a, phi]
     for r, (amp, phi) in enumerate(eh, start=1):
         p += [amp * (r * w) ** 2, phi]
     return np.asarray(p, dtype=np.float64)
+
+
+def step_scales(params: dict) -> tuple[float, int]:
+    """(ω_max, S): the undamped contact frequency at the stiffest mesh, sqrt(d3 max κh), and
+    the highest harmonic order of the excitation in one forcing period."""
+    if params.get("stiffness_table") is not None:
+        kappa_max = max(float(v) for _, v in params["stiffness_table"])
+    else:
+        kappa_max = 1.0 + sum(abs(float(a)) for a, _ in params["stiffness_harmonics"])
+    omega_max = math.sqrt(resolve_d3(params) * kappa_max)
+    w = float(params["omega"])
+    T = period(params)
+    _, kh = stiffness_terms(params)
+    orders = [len(kh), len(params["error_harmonics"])]
+    orders.append(round(len(params["force_harmonics"]) * _omega_force(params) * T / (2 * math.pi)))
+    return omega_max, max(1, int(max(orders)), round(w * T / (2 * math.pi)))
 
 
 def default_initial_state(params: dict) -> np.ndarray:
@@ -254,6 +286,27 @@ MODEL = Model(
             kind=HARMONICS,
         ),
         Parameter(
+            "stiffness_table",
+            "κh over one mesh period as samples [phase in [0, 1), κh] (e.g. from `gearsweep "
+            "stiffness`, normalized by the mean mesh stiffness); replaces stiffness_harmonics "
+            "(give [] there) by its Fourier fit with table_harmonics terms",
+            "-",
+            None,
+            f"{SEED}, §1.2 (sampled form: seed 002)",
+            kind=TABLE,
+            nullable=True,
+            symbol="κh",
+        ),
+        Parameter(
+            "table_harmonics",
+            "harmonics of the Fourier fit of stiffness_table",
+            "-",
+            10.0,
+            "gearsweep (numerical setting)",
+            minimum=1.0,
+            maximum=200.0,
+        ),
+        Parameter(
             "force_mean",
             "fm, dimensionless mean force T_pm / (m_e b_c ω_n² r_p)",
             "-",
@@ -309,9 +362,12 @@ MODEL = Model(
             symbol="b",
         ),
     ],
-    dim=DIM,
-    n_excitation=N_EXCITATION,
-    n_switch=N_SWITCH,
+    dim=2,
+    n_excitation=2,
+    n_switch=2,
+    switch_kinds=["kink", "kink"],
+    switch_names=["drive_side_contact", "back_side_contact"],
+    step_scales=step_scales,
     observables=["mesh_displacement", "mesh_velocity"],
     observable_units=["b_c", "b_c ω_n"],
     observable_labels=["λ", "λ'"],

@@ -108,11 +108,11 @@ def line_groups(study: Study, model: Model, lines: dict[str, np.ndarray]) -> lis
 def point_groups(study: Study, model: Model) -> list[GroupInit]:
     """The store groups ``/points/<i>`` of the study's ``points:`` entries."""
     units = _units(study, model)
-    n_hist = history_length(study.solver)
     groups = []
     for i, overrides in enumerate(study.points or ()):
         params = study.model.params.as_dict()
         params.update(overrides.as_dict())
+        n_hist = history_length(study.solver_for(params))
         attrs = {
             "params": params,
             "overrides": overrides.as_dict(),
@@ -141,6 +141,8 @@ def store_header(study: Study, model: Model, command: str, jobs: int, backend: s
         "command": command,
         "versions": library_versions(),
         "derived_params": json.loads(json.dumps(model.derived(study.model.params.as_dict()))),
+        "model_params": study.model.params.as_dict(),
+        "physical_params": study.model.physical.as_dict() if study.model.physical else {},
         "jobs": jobs,
         "jobs_used": jobs,
         "backend": backend,
@@ -172,7 +174,7 @@ def kernel_calls_estimate(study: Study) -> int:
 
 def estimated_seconds(study: Study, n_points: int) -> float:
     """Rough single-core compute time of ``n_points`` points (only to choose the worker count)."""
-    sv = study.solver
+    sv = study.solver_for(study.model.params.as_dict())
     steps = (sv.transient_periods + sv.periods) * sv.steps_per_period
     k = study.analysis.lyapunov.exponents
     return n_points * steps * STEP_COST_NS * (1 + 0.25 * k) * 1e-9

@@ -34,7 +34,6 @@ from gearsweep.runner.plan import (
 from gearsweep.runner.pool import RunError, TaskPool
 from gearsweep.runner.stochastic import StochasticDriver
 from gearsweep.runner.sweep import SweepDriver
-from gearsweep.runner.tasks import compute_point
 from gearsweep.store import (
     OutputBusy,
     OutputLock,
@@ -180,14 +179,60 @@ def count_failed(store: Path) -> int:
 
 def warm_up(study: Study) -> float:
     """Compile (or load from the cache) the model's kernel in this process, before any
-    worker starts, so that workers load the cache instead of each compiling. Seconds taken."""
-    from dataclasses import replace
+    worker starts, so that workers load the cache instead of each compiling. Seconds taken.
+
+    Raises RunError (exit 2, nothing written) when the model's functions do not compile or
+    fail on the study's own parameters: a plug-in model with a bug gets a message naming its
+    file, not a traceback and not a store full of failed points.
+    """
+    from numba.core.errors import NumbaError
+
+    from gearsweep.solvers.point import integrate
 
     t0 = time.perf_counter()
     model = get_model(study.model.name)
-    solver = replace(study.solver, steps_per_period=8, transient_periods=0, periods=1)
-    compute_point(model, study, study.model.params.as_dict(), solver, None)
+    params = study.model.params.as_dict()
+    source = _model_file(model)
+    try:
+        integrate(
+            model,
+            model.pack(params),
+            float(model.period(params)),
+            model.periodic_excitation(params),
+            model.default_initial_state(params)
+            if study.solver.initial_state is None
+            else study.solver.initial_state,
+            steps_per_period=8,
+            transient_periods=0,
+            periods=1,
+            exponents=study.analysis.lyapunov.exponents,
+            rms=False,
+            max_poincare=1,
+            method=study.analysis.lyapunov.method,
+        )
+    except NumbaError as exc:
+        first = str(exc).strip().splitlines()
+        detail = " ".join(line.strip() for line in first[:6] if line.strip())
+        raise RunError(
+            f"model {source}: its numba functions failed to compile ({type(exc).__name__}: "
+            f"{detail[:600]}); see docs/models.md for the signatures the engine calls"
+        ) from None
+    except Exception as exc:
+        raise RunError(
+            f"model {source}: computing one period at the study's parameters raised "
+            f"{type(exc).__name__}: {exc}"
+        ) from None
     return time.perf_counter() - t0
+
+
+def _model_file(model) -> str:
+    """The file a model's functions live in (for messages)."""
+    import importlib
+
+    try:
+        return importlib.import_module(model.module).__file__ or model.module
+    except ImportError:  # pragma: no cover - the model was loaded from it
+        return model.module
 
 
 def _bar(study: Study, total: int, initial: int, quiet: bool, desc: str = ""):
@@ -225,6 +270,7 @@ def run_study(
     backend = backend or study.run.backend
     scheduler = scheduler or study.run.scheduler
     _check_backend(backend)
+    warm_up(study)  # before anything is written: a model that does not compile is bad input
     _prepare_folder(out)
     lock = _lock(out)
     try:
@@ -256,7 +302,6 @@ def _run_locked(
     try:
         with interrupt.catch_signals():
             try:
-                warm_up(study)
                 sweep = SweepDriver(study, lines, writer, used)
                 bar = _bar(study, n_points, sweep.points_done(), quiet)
                 sweep.progress = bar.update if bar is not None else None

@@ -107,6 +107,8 @@ def compute_point(
             locate=solver.locate_switching,
             max_switches=solver.max_switches_per_step,
             history_stride=stride,
+            method=analysis.lyapunov.method,
+            separation=analysis.lyapunov.separation,
         )
         cl = analysis.classify
         lle = float(res.lyapunov[0]) if res.lyapunov.size else float("nan")
@@ -213,7 +215,8 @@ class KeptHistory:
         interrupt.check()
         model = get_model(self.study.model.name)
         params = self._params()
-        record, t, state = compute_point(model, self.study, params, self.study.solver, None, True)
+        solver = self.study.solver_for(params)
+        record, t, state = compute_point(model, self.study, params, solver, None, True)
         return HistoryRecord(self.index, params, record, t, state)
 
     def failed(self, message: str) -> HistoryRecord:

@@ -4,9 +4,10 @@ Why generate source: numba's cache does not work for a kernel that receives the 
 functions as arguments (a cache miss and a new cache file in every process), nor for a jitted
 wrapper that closes over them ("uses dynamic globals"). A kernel that calls the model's
 functions as *module globals* caches fine. So for each model we write a copy of the
-engine template :mod:`gearsweep.solvers.rk4_switching` whose import line points at the model's
-module (its five functions and its sizes DIM, N_EXCITATION, N_SWITCH, N_OBSERVABLES, which
-become compile-time constants), into a kernel directory, and import it from there. The file is
+engine template :mod:`gearsweep.solvers.rk4_switching` whose model block imports the model's
+functions and sets its sizes (DIM, N_EXCITATION, N_SWITCH, N_OBSERVABLES) and surface kinds as
+compile-time constants, from the :class:`~gearsweep.models.base.Model` (the one place a model
+declares them), into a kernel directory, and import it from there. The file is
 only rewritten when its text changes, so numba's cache (keyed on the file's path and
 modification time) stays valid and a second run, and every worker process, loads machine code
 instead of compiling.
@@ -18,18 +19,27 @@ installed package when writable, else ``~/.cache/gearsweep/kernels``.
 from __future__ import annotations
 
 import hashlib
+import importlib
 import importlib.util
+import inspect
 import os
+import re
 import sys
 import tempfile
 from pathlib import Path
 from types import ModuleType
 
-from gearsweep.models import get_model
+from gearsweep.models import Model, get_model
 
 _TEMPLATE = Path(__file__).with_name("rk4_switching.py")
-_STUB_IMPORT = "from gearsweep.solvers._model_stub import ("
+_BLOCK_START = "# >>> model: this block is replaced by gearsweep.solvers.codegen\n"
+_BLOCK_END = "# <<< model\n"
 _TANGENT_LINE = "N_TANGENT = 1  # substituted by gearsweep.solvers.codegen"
+_STUB = "gearsweep.solvers._model_stub"
+#: functions every model module defines, and those it may leave out
+REQUIRED_FUNCTIONS = ("excitation", "rhs", "observables")
+OPTIONAL_FUNCTIONS = ("switching", "jacobian", "switching_gradient", "reset", "reset_jacobian")
+_KIND_CODES = {"kink": 0, "jump": 1, "reset": 2}
 _loaded: dict[str, ModuleType] = {}
 
 
@@ -47,31 +57,84 @@ def kernel_dir() -> Path:
     return Path.home() / ".cache" / "gearsweep" / "kernels"
 
 
-def kernel_source(model_module: str, n_tangent: int = 1) -> str:
-    """Engine template text with the model import and the number of tangent vectors
+def model_block(model: Model) -> str:
+    """The text that replaces the template's model block for ``model``: imports of its
+    functions (placeholders for the optional ones it leaves out) and its sizes and surface
+    kinds as compile-time constants."""
+    module = importlib.import_module(model.module)
+    have = [f for f in REQUIRED_FUNCTIONS + OPTIONAL_FUNCTIONS if callable(getattr(module, f, None))]
+    stub = [f for f in OPTIONAL_FUNCTIONS if f not in have and f != "switching"]
+    lines = [f"from {model.module} import (  # noqa: F401"]
+    lines += [f"    {f}," for f in sorted(have)]
+    lines.append(")")
+    if stub or "switching" not in have:
+        lines.append(f"from {_STUB} import (  # noqa: F401")
+        lines += [f"    {f}," for f in sorted(stub)]
+        if "switching" not in have:
+            lines.append("    no_switching as switching,")
+        lines.append(")")
+    kinds = [_KIND_CODES[k] for k in model.switch_kind_list()]
+    lines += [
+        "",
+        f"DIM = {int(model.dim)}",
+        f"N_EXCITATION = {int(model.n_excitation)}",
+        f"N_SWITCH = {int(model.n_switch)}",
+        f"N_OBSERVABLES = {len(model.observables)}",
+        f"SWITCH_KIND = {tuple(kinds) if kinds else (0,)!r}",
+        f"ANY_EVENT_MAP = {any(k != 0 for k in kinds)}",
+        f"HAS_JACOBIAN = {'jacobian' in have}",
+        f"HAS_GRADIENT = {'switching_gradient' in have}",
+        f"HAS_RESET_JACOBIAN = {'reset_jacobian' in have}",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def model_source_digest(model: Model) -> str:
+    """sha1 of the model module's source file: part of the kernel's text, so that editing a
+    model (built-in or plug-in) writes a new kernel file and numba compiles it afresh (numba's
+    cache only looks at the kernel file itself)."""
+    module = importlib.import_module(model.module)
+    try:
+        data = Path(inspect.getsourcefile(module) or "").read_bytes()
+    except (OSError, TypeError):
+        data = model.module.encode()
+    return hashlib.sha1(data).hexdigest()
+
+
+def kernel_source(model: Model, n_tangent: int = 1) -> str:
+    """Engine template text with the model block and the number of tangent vectors
     substituted."""
     text = _TEMPLATE.read_text()
-    if _STUB_IMPORT not in text or _TANGENT_LINE not in text:  # pragma: no cover
-        raise RuntimeError(f"{_TEMPLATE}: substitution lines not found")
+    if _BLOCK_START not in text or _BLOCK_END not in text or _TANGENT_LINE not in text:
+        raise RuntimeError(f"{_TEMPLATE}: substitution lines not found")  # pragma: no cover
+    head, rest = text.split(_BLOCK_START, 1)
+    _, tail = rest.split(_BLOCK_END, 1)
+    text = head + model_block(model) + tail
     text = text.replace(_TANGENT_LINE, f"N_TANGENT = {int(n_tangent)}", 1)
     header = (
-        f"# Generated by gearsweep.solvers.codegen from {_TEMPLATE.name} for {model_module}.\n"
-        "# Do not edit: regenerated whenever the template changes.\n"
+        f"# Generated by gearsweep.solvers.codegen from {_TEMPLATE.name} for {model.module}.\n"
+        f"# Model source sha1 {model_source_digest(model)}.\n"
+        "# Do not edit: regenerated whenever the template or the model changes.\n"
     )
-    # The sizes become compile-time constants of the kernel (loops over DIM unroll; runtime
-    # sizes cost a factor of five in the step time).
-    return header + text.replace(_STUB_IMPORT, f"from {model_module} import (", 1)
+    return header + text
 
 
-def kernel_module(model_name: str, n_tangent: int = 1) -> ModuleType:
-    """The compiled kernel module for ``model_name`` with ``n_tangent`` tangent vectors
-    (imported once per process; a kernel per value, since the loops over the tangent vectors
-    unroll only when their number is a compile-time constant)."""
-    key = f"{model_name}_k{int(n_tangent)}"
+def kernel_key(model: Model) -> str:
+    """File-name-safe key of a model's kernels (its module path)."""
+    return re.sub(r"[^A-Za-z0-9_]", "_", model.module)
+
+
+def kernel_module(model: Model | str, n_tangent: int = 1) -> ModuleType:
+    """The compiled kernel module for ``model`` (a Model, or a name :func:`get_model` takes)
+    with ``n_tangent`` tangent vectors (imported once per process; a kernel per value, since
+    the loops over the tangent vectors unroll only when their number is a compile-time
+    constant)."""
+    if isinstance(model, str):
+        model = get_model(model)
+    key = f"{kernel_key(model)}_k{int(n_tangent)}"
     if key in _loaded:
         return _loaded[key]
-    model = get_model(model_name)
-    source = kernel_source(model.module, n_tangent)
+    source = kernel_source(model, n_tangent)
     digest = hashlib.sha1(source.encode()).hexdigest()[:10]
     directory = kernel_dir()
     directory.mkdir(parents=True, exist_ok=True)

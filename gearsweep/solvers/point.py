@@ -25,9 +25,13 @@ class PointResult:
     lyapunov : (k,) leading Lyapunov exponents per unit dimensionless time (NaN on failure)
     poincare : (n_samples, n_obs) stroboscopic samples of the selected observables
     rms : (n_obs,) RMS of the selected observables over the analysed periods
-    n_events : switching crossings located
+    n_events : switching events located
     history : (n_hist, dim) recorded states, or None
     periods_done : forcing periods completed
+    n_events_analysed : events located in the analysed periods (an event rate is this over
+        ``periods * period``)
+    sliding : (surface index, time) where the motion started to slide on a jump surface
+        (status SLIDING), else None
     """
 
     status: int
@@ -39,9 +43,16 @@ class PointResult:
     n_events: int
     history: np.ndarray | None
     periods_done: int
+    n_events_analysed: int = 0
+    sliding: tuple[int, float] | None = None
+    surface_names: tuple[str, ...] = ()
 
     @property
     def message(self) -> str:
+        if self.status == st.SLIDING and self.sliding is not None:
+            i, tau = self.sliding
+            name = self.surface_names[i] if i < len(self.surface_names) else f"g{i}"
+            return st.sliding_message(name, tau)
         return st.MESSAGES.get(self.status, f"status {self.status}")
 
 
@@ -71,17 +82,33 @@ def integrate(
     tangents: np.ndarray | None = None,
     renormalize: bool = True,
     history_stride: int = 0,
+    method: str = "variational",
+    separation: float = 1e-8,
 ) -> PointResult:
     """Integrate one point of ``model`` with packed parameters ``p`` from state ``y0`` at τ = 0.
 
     ``tangents`` (dim, k) overrides the start vectors (k = ``exponents`` otherwise); with
     ``renormalize=False`` and ``tangents = I`` the returned ``tangent`` after ``periods``
     periods (no transient) is the monodromy matrix of the period map.
+
+    ``method="two_trajectory"`` estimates the largest exponent from a second trajectory at
+    distance ``separation``, renormalized every period (no variational equation; at most one
+    exponent); ``"variational"`` (default) uses the tangent vectors.
     """
     dim = model.dim
-    V0 = initial_tangents(dim, exponents) if tangents is None else tangents
+    pair = method == "two_trajectory"
+    if method not in ("variational", "two_trajectory"):
+        raise ValueError(f"unknown Lyapunov method {method!r}")
+    if pair and exponents > 1:
+        raise ValueError("the two-trajectory method gives the largest exponent only")
+    want_pair = pair and exponents > 0
+    if want_pair:
+        V0 = np.zeros((dim, 0))
+    else:
+        V0 = initial_tangents(dim, exponents) if tangents is None else tangents
     V0 = np.ascontiguousarray(V0, dtype=np.float64).reshape(dim, -1)
-    kern = kernel_module(model.name, V0.shape[1])
+    kern = kernel_module(model, V0.shape[1])
+    u0 = np.ascontiguousarray(initial_tangents(dim, 1)[:, 0])
     obs_index = np.asarray(
         list(range(len(model.observables))) if observables is None else observables, np.int64
     )
@@ -105,8 +132,17 @@ def integrate(
         int(history_stride),
         hist,
         float(RUNAWAY_LIMIT),
+        bool(want_pair),
+        u0,
+        float(separation),
     )
-    status, y, V, lyap, poincare, n_poincare, rms_v, n_events, n_hist_done, per = out
+    status, y, V, lyap, poincare, n_poincare, rms_v, n_events, n_hist_done, per = out[:10]
+    counts, pair_lle, info = out[10:]
+    if want_pair:
+        lyap = np.array([pair_lle])
+    sliding = None
+    if int(status) == st.SLIDING:
+        sliding = (int(info[0]), float(info[1]))
     return PointResult(
         status=int(status),
         final_state=y,
@@ -117,6 +153,9 @@ def integrate(
         n_events=int(n_events),
         history=hist[:n_hist_done] if history_stride > 0 else None,
         periods_done=int(per),
+        n_events_analysed=int(counts[0]),
+        sliding=sliding,
+        surface_names=tuple(model.switch_name_list()),
     )
 
 

@@ -1,30 +1,51 @@
-"""Fixed-step RK4 with located switching crossings, tangent vectors and per-period analysis.
+"""Fixed-step RK4 with located switching events, saltation, tangent vectors and per-period analysis.
 
 This file is a *template*: :mod:`gearsweep.solvers.codegen` writes a copy of it per model with
-the import below pointing at that model's module, so that the model's functions are plain
-globals of the compiled kernel and numba's on-disk cache works (DESIGN.md, "Numba cache facts").
-Do not import the kernels from here; use :func:`gearsweep.solvers.codegen.kernel_module`.
+the block between the ``model`` markers replaced by that model's imports and sizes, so that the
+model's functions are plain globals of the compiled kernel and numba's on-disk cache works
+(DESIGN.md, "Numba cache facts"). Do not import the kernels from here; use
+:func:`gearsweep.solvers.codegen.kernel_module`. The model contract is in
+:mod:`gearsweep.models.base` and docs/models.md.
 
 Scheme (DESIGN.md, "Numerics that decide correctness")
 ------------------------------------------------------
 The forcing period T is divided into N = ``steps_per_period`` steps of h = T/N. Each step is
 first tried as one classical RK4 step on the current smooth branch (branch signs ``s``, one per
-switching function g_i; see :mod:`gearsweep.models.base`). If some g_i changes sign against
-``s_i`` over the trial step, the step is discarded and redone in sub-steps: the earliest
-crossing time θ in (0, h) is found by Illinois regula falsi on φ(θ) = g_i(RK4(y, θ)), an RK4
-sub-step of size θ lands on the surface, ``s_i`` flips, and the rest of the step continues the
-same way. Every RK stage therefore sees one smooth vector field and the scheme keeps order 4
-across kinks; a plain fixed step that straddles a kink drops to order 2 (tests show both).
+switching function g_i(τ, y)). If some g_i changes sign against ``s_i`` over the trial step,
+the step is discarded and redone in sub-steps: the earliest crossing time θ in (0, h) is found
+by Illinois regula falsi on φ(θ) = g_i(τ + θ, RK4(y, θ)), an RK4 sub-step of size θ lands on the
+surface, the event is applied, and the rest of the step continues the same way. Every RK stage
+therefore sees one smooth vector field and the scheme keeps order 4 across events; a plain
+fixed step that straddles a kink drops to order 2 (tests show both).
 
-The tangent vectors V (DIM, k) obey V' = J(y) V on the same branch as the state. The vector
-fields handled here are continuous across the switching surfaces (backlash dead zone), so the
-saltation matrix is the identity and V passes the surface unchanged. At the end of every
-forcing period V is re-orthonormalized by modified Gram-Schmidt (QR); the logarithms of the
-diagonal of R, accumulated over the analysed periods and divided by the analysed time, give the
-leading k Lyapunov exponents (Benettin et al. 1980).
+Events, by the kind each surface declares (``SWITCH_KIND``):
+
+* **kink** (field continuous across g_i = 0): ``s_i`` flips; the tangent vectors pass unchanged
+  (the saltation matrix is the identity).
+* **jump** (field discontinuous): ``s_i`` flips and the tangent vectors get the saltation matrix
+  S = I + (f⁺ − f⁻) ∇gᵀ / (∇g·f⁻ + ∂g/∂τ), f⁻, f⁺ the right-hand sides on the old and the new
+  branch at the event. If the new branch's field points back into the surface as well
+  (∇g·f⁺ + ∂g/∂τ has the other sign than ∇g·f⁻ + ∂g/∂τ), the motion would slide along the
+  surface (Filippov); this engine does not integrate sliding modes: the point stops with status
+  SLIDING and the surface index and time are returned.
+* **reset** (the state jumps, y⁺ = R(y⁻), e.g. an impact with restitution): the state is reset,
+  ``s_i`` is set to the side the flow leaves the surface into, and the tangent vectors get
+  S = R_y + (f⁺ − R_y f⁻) ∇gᵀ / (∇g·f⁻ + ∂g/∂τ).
+
+∇g, ∂g/∂τ, R_y and the Jacobian J come from the model when it defines them, else from central
+finite differences on the current branch.
+
+The tangent vectors V (DIM, k) obey V' = J(y) V on the same branch as the state. At the end of
+every forcing period V is re-orthonormalized by modified Gram-Schmidt (QR); the logarithms of
+the diagonal of R, accumulated over the analysed periods and divided by the analysed time, give
+the leading k Lyapunov exponents (Benettin et al. 1980). With ``pair`` the kernel also carries a
+second trajectory z at distance d0 from y, renormalized back to d0 along z − y every period: the
+independent two-trajectory estimate of the largest exponent (Benettin et al. 1976), with its
+own branch signs and events.
 
 Excitation values at the 2N+1 half-step times of one period are tabulated once when the
-excitation is T-periodic, so the regular step evaluates no transcendental function.
+excitation is T-periodic, so the regular step evaluates no transcendental function; every
+time-dependent function of the model then sees τ mod T.
 """
 
 import math
@@ -39,38 +60,90 @@ from gearsweep.jit import (
     stack_array_2d,
     stack_array_3d,
 )
+
+# >>> model: this block is replaced by gearsweep.solvers.codegen
 from gearsweep.solvers._model_stub import (
-    DIM,
-    N_EXCITATION,
-    N_OBSERVABLES,
-    N_SWITCH,
     excitation,
     jacobian,
     observables,
+    reset,
+    reset_jacobian,
     rhs,
     switching,
+    switching_gradient,
 )
+
+DIM = 1
+N_EXCITATION = 1
+N_SWITCH = 1
+N_OBSERVABLES = 1
+SWITCH_KIND = (0,)
+ANY_EVENT_MAP = False
+HAS_JACOBIAN = True
+HAS_GRADIENT = True
+HAS_RESET_JACOBIAN = True
+# <<< model
+
+# array sizes of the work arrays (a model may have no excitation or no switching surface)
+N_SWITCH_ALLOC = max(N_SWITCH, 1)
+N_EXCITATION_ALLOC = max(N_EXCITATION, 1)
+GRAD_LEN = DIM + 1  # ∂g/∂y and ∂g/∂τ
 
 # Number of tangent vectors, a compile-time constant: codegen writes one kernel per value.
 N_TANGENT = 1  # substituted by gearsweep.solvers.codegen
+# The two-trajectory estimate runs in the kernel without tangent vectors only (the others need
+# not compile its second trajectory).
+PAIR_KERNEL = N_TANGENT == 0
 
 # Status codes (gearsweep.solvers.status holds their messages)
 OK = 0
 NONFINITE = 1
 RUNAWAY = 2
 SWITCH_LIMIT = 3
+SLIDING = 4
+
+# Surface kinds
+KINK = 0
+JUMP = 1
+RESET = 2
+
+# Relative finite-difference steps (central differences: error ~ step², round-off ~ eps/step)
+FD_STEP = 6e-6
 
 
 @kernel_inline
-def _field(y, V, e, p, s, g, plain, dy, dV, jac, k):
+def _fd_jacobian(y, e, p, s, jac):
+    """jac = d rhs / d y on branch s by central differences (models without ``jacobian``)."""
+    yp = stack_array_1d(DIM)
+    fp = stack_array_1d(DIM)
+    fm = stack_array_1d(DIM)
+    for i in range(DIM):
+        yp[i] = y[i]
+    for m in range(DIM):
+        d = FD_STEP * max(1.0, abs(y[m]))
+        yp[m] = y[m] + d
+        rhs(yp, e, p, s, fp)
+        yp[m] = y[m] - d
+        rhs(yp, e, p, s, fm)
+        yp[m] = y[m]
+        inv = 0.5 / d
+        for i in range(DIM):
+            jac[i, m] = (fp[i] - fm[i]) * inv
+
+
+@kernel_inline
+def _field(tau, y, V, e, p, s, g, plain, dy, dV, jac, k):
     """dy = f(y), dV = J(y) V on branch s; with ``plain`` the branch is taken from y itself."""
     if plain:
-        switching(y, p, g)
+        switching(tau, y, p, g)
         for i in range(N_SWITCH):
             s[i] = 1.0 if g[i] >= 0.0 else -1.0
     rhs(y, e, p, s, dy)
     if k > 0:
-        jacobian(y, e, p, s, jac)
+        if HAS_JACOBIAN:
+            jacobian(y, e, p, s, jac)
+        else:
+            _fd_jacobian(y, e, p, s, jac)
         for j in range(k):
             for i in range(DIM):
                 acc = 0.0
@@ -80,26 +153,27 @@ def _field(y, V, e, p, s, g, plain, dy, dV, jac, k):
 
 
 @kernel_inline
-def _rk4(y, V, h, e1, e2, e3, p, s, g, plain, yout, Vout, wy, wV, ytmp, Vtmp, jac, k):
-    """One classical RK4 step of size h from (y, V); e1, e2, e3 are the excitation values at
-    the start, middle and end of the step. Writes (yout, Vout); y and yout may not alias."""
-    _field(y, V, e1, p, s, g, plain, wy[0], wV[0], jac, k)
+def _rk4(tau, y, V, h, e1, e2, e3, p, s, g, plain, yout, Vout, wy, wV, ytmp, Vtmp, jac, k):
+    """One classical RK4 step of size h from (y, V) at time tau; e1, e2, e3 are the excitation
+    values at the start, middle and end of the step. Writes (yout, Vout); y and yout may not
+    alias."""
     hh = 0.5 * h
+    _field(tau, y, V, e1, p, s, g, plain, wy[0], wV[0], jac, k)
     for i in range(DIM):
         ytmp[i] = y[i] + hh * wy[0, i]
         for j in range(k):
             Vtmp[i, j] = V[i, j] + hh * wV[0, i, j]
-    _field(ytmp, Vtmp, e2, p, s, g, plain, wy[1], wV[1], jac, k)
+    _field(tau + hh, ytmp, Vtmp, e2, p, s, g, plain, wy[1], wV[1], jac, k)
     for i in range(DIM):
         ytmp[i] = y[i] + hh * wy[1, i]
         for j in range(k):
             Vtmp[i, j] = V[i, j] + hh * wV[1, i, j]
-    _field(ytmp, Vtmp, e2, p, s, g, plain, wy[2], wV[2], jac, k)
+    _field(tau + hh, ytmp, Vtmp, e2, p, s, g, plain, wy[2], wV[2], jac, k)
     for i in range(DIM):
         ytmp[i] = y[i] + h * wy[2, i]
         for j in range(k):
             Vtmp[i, j] = V[i, j] + h * wV[2, i, j]
-    _field(ytmp, Vtmp, e3, p, s, g, plain, wy[3], wV[3], jac, k)
+    _field(tau + h, ytmp, Vtmp, e3, p, s, g, plain, wy[3], wV[3], jac, k)
     h6 = h / 6.0
     for i in range(DIM):
         yout[i] = y[i] + h6 * (wy[0, i] + 2.0 * (wy[1, i] + wy[2, i]) + wy[3, i])
@@ -116,6 +190,136 @@ def _crossed(g, s):
         if (g[i] >= 0.0) != (s[i] > 0.0):
             return True
     return False
+
+
+@kernel_function
+def _surface_gradient(tau, y, p, i, grad, gw):
+    """grad[:DIM] = ∂g_i/∂y and grad[DIM] = ∂g_i/∂τ at (tau, y): the model's
+    ``switching_gradient`` or central differences of ``switching``. ``gw`` (N_SWITCH_ALLOC,)
+    scratch."""
+    if HAS_GRADIENT:
+        switching_gradient(tau, y, p, i, grad)
+        return
+    yp = stack_array_1d(DIM)
+    for m in range(DIM):
+        yp[m] = y[m]
+    for m in range(DIM):
+        d = FD_STEP * max(1.0, abs(y[m]))
+        yp[m] = y[m] + d
+        switching(tau, yp, p, gw)
+        up = gw[i]
+        yp[m] = y[m] - d
+        switching(tau, yp, p, gw)
+        grad[m] = (up - gw[i]) / (2.0 * d)
+        yp[m] = y[m]
+    d = FD_STEP * max(1.0, abs(tau))
+    switching(tau + d, y, p, gw)
+    up = gw[i]
+    switching(tau - d, y, p, gw)
+    grad[DIM] = (up - gw[i]) / (2.0 * d)
+
+
+@kernel_function
+def _reset_matrix(tau, y, p, i, R):
+    """R = ∂R_i/∂y at (tau, y): the model's ``reset_jacobian`` or central differences."""
+    if HAS_RESET_JACOBIAN:
+        reset_jacobian(tau, y, p, i, R)
+        return
+    yp = stack_array_1d(DIM)
+    rp = stack_array_1d(DIM)
+    rm = stack_array_1d(DIM)
+    for m in range(DIM):
+        yp[m] = y[m]
+    for m in range(DIM):
+        d = FD_STEP * max(1.0, abs(y[m]))
+        yp[m] = y[m] + d
+        reset(tau, yp, p, i, rp)
+        yp[m] = y[m] - d
+        reset(tau, yp, p, i, rm)
+        yp[m] = y[m]
+        for r in range(DIM):
+            R[r, m] = (rp[r] - rm[r]) / (2.0 * d)
+
+
+@kernel_function
+def _event_map(tau, y, V, e, p, s, i, k, gw):
+    """Apply the event of jump or reset surface ``i`` at (tau, y) on the surface, excitation
+    ``e``: new branch sign, reset state, saltation matrix on the tangent vectors V (DIM, k).
+
+    Returns OK, or SLIDING when both sides' fields point into a jump surface (Filippov sliding,
+    not integrated by this engine).
+    """
+    fm = stack_array_1d(DIM)
+    fp = stack_array_1d(DIM)
+    grad = stack_array_1d(GRAD_LEN)
+    rhs(y, e, p, s, fm)
+    _surface_gradient(tau, y, p, i, grad, gw)
+    h_minus = grad[DIM]
+    for m in range(DIM):
+        h_minus += grad[m] * fm[m]
+    kind = SWITCH_KIND[i]
+    if kind == JUMP:
+        s[i] = -s[i]
+        rhs(y, e, p, s, fp)
+        h_plus = grad[DIM]
+        for m in range(DIM):
+            h_plus += grad[m] * fp[m]
+        if h_plus * h_minus <= 0.0:
+            return SLIDING
+        if k > 0 and h_minus != 0.0:
+            for j in range(k):
+                c = 0.0
+                for m in range(DIM):
+                    c += grad[m] * V[m, j]
+                c /= h_minus
+                for m in range(DIM):
+                    V[m, j] += (fp[m] - fm[m]) * c
+        return OK
+    # reset: y+ = R(y-)
+    R = stack_array_2d(DIM, DIM)
+    yr = stack_array_1d(DIM)
+    w = stack_array_1d(DIM)
+    gr = stack_array_1d(GRAD_LEN)
+    if k > 0:
+        _reset_matrix(tau, y, p, i, R)
+    reset(tau, y, p, i, yr)
+    for m in range(DIM):
+        y[m] = yr[m]
+    # branch signs after the jump of the state: surface i from the side the flow leaves into,
+    # the others from their values
+    switching(tau, y, p, gw)
+    for j in range(N_SWITCH):
+        if j != i:
+            s[j] = 1.0 if gw[j] >= 0.0 else -1.0
+    rhs(y, e, p, s, fp)
+    _surface_gradient(tau, y, p, i, gr, gw)
+    h_plus = gr[DIM]
+    for m in range(DIM):
+        h_plus += gr[m] * fp[m]
+    side = 1.0 if h_plus >= 0.0 else -1.0
+    if side != s[i]:
+        s[i] = side
+        rhs(y, e, p, s, fp)
+    if k > 0 and h_minus != 0.0:
+        # R_y f-
+        for r in range(DIM):
+            acc = 0.0
+            for m in range(DIM):
+                acc += R[r, m] * fm[m]
+            w[r] = fp[r] - acc
+        for j in range(k):
+            c = 0.0
+            for m in range(DIM):
+                c += grad[m] * V[m, j]
+            c /= h_minus
+            for r in range(DIM):
+                acc = 0.0
+                for m in range(DIM):
+                    acc += R[r, m] * V[m, j]
+                yr[r] = acc + w[r] * c
+            for r in range(DIM):
+                V[r, j] = yr[r]
+    return OK
 
 
 @kernel_function
@@ -140,22 +344,45 @@ def _substeps(
     jac,
     k,
     max_switches,
+    info,
 ):
-    """Advance (y, V) by h from time tau0 through every switching crossing on the way.
+    """Advance (y, V) by h from time tau0 through every switching event on the way.
 
-    Returns the number of crossings located, or -1 if more than ``max_switches`` occur.
-    ``ew`` (3, N_EXCITATION) is scratch for excitation values; ``ge``, ``gend`` scratch like
-    ``g``; ``crossed`` (N_SWITCH,) bool scratch.
+    Returns the number of events located, -1 if more than ``max_switches`` occur, -2 if the
+    motion slides on a jump surface (then ``info`` = (surface index, time)).
+    ``ew`` (3, N_EXCITATION_ALLOC) is scratch for excitation values; ``ge``, ``gend`` scratch
+    like ``g``; ``crossed`` (N_SWITCH_ALLOC,) scratch.
     """
     off = 0.0
     events = 0
     while True:
         rem = h - off
-        excitation(tau0 + off, p, ew[0])
-        excitation(tau0 + off + 0.5 * rem, p, ew[1])
-        excitation(tau0 + off + rem, p, ew[2])
-        _rk4(y, V, rem, ew[0], ew[1], ew[2], p, s, g, False, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k)
-        switching(ynew, p, ge)
+        t_start = tau0 + off
+        excitation(t_start, p, ew[0])
+        excitation(t_start + 0.5 * rem, p, ew[1])
+        excitation(t_start + rem, p, ew[2])
+        _rk4(
+            t_start,
+            y,
+            V,
+            rem,
+            ew[0],
+            ew[1],
+            ew[2],
+            p,
+            s,
+            g,
+            False,
+            ynew,
+            Vnew,
+            wy,
+            wV,
+            ytmp,
+            Vtmp,
+            jac,
+            k,
+        )
+        switching(t_start + rem, ynew, p, ge)
         if not _crossed(ge, s):
             for i in range(DIM):
                 y[i] = ynew[i]
@@ -163,7 +390,7 @@ def _substeps(
                     V[i, j] = Vnew[i, j]
             return events
         # Earliest crossing over [0, rem]: Illinois regula falsi on each crossing surface.
-        switching(y, p, g)
+        switching(t_start, y, p, g)
         scale = 1.0
         for i in range(DIM):
             scale = max(scale, abs(y[i]))
@@ -188,9 +415,10 @@ def _substeps(
                 c = (fa * b - fb * a) / (fa - fb)
                 if not (c > a and c < b):
                     c = 0.5 * (a + b)
-                excitation(tau0 + off + 0.5 * c, p, ew[1])
-                excitation(tau0 + off + c, p, ew[2])
+                excitation(t_start + 0.5 * c, p, ew[1])
+                excitation(t_start + c, p, ew[2])
                 _rk4(
+                    t_start,
                     y,
                     V,
                     c,
@@ -210,7 +438,7 @@ def _substeps(
                     jac,
                     0,
                 )
-                switching(ynew, p, ge)
+                switching(t_start + c, ynew, p, ge)
                 fc = ge[i]
                 if abs(fc) <= gtol or b - a <= 1e-15 * h:
                     break
@@ -229,10 +457,12 @@ def _substeps(
             if c < theta_min or i_min < 0:
                 theta_min = c
                 i_min = i
-        # Land on the earliest surface with the tangent vectors, then switch branch.
-        excitation(tau0 + off + 0.5 * theta_min, p, ew[1])
-        excitation(tau0 + off + theta_min, p, ew[2])
+        # Land on the earliest surface with the tangent vectors, then apply the event.
+        t_event = t_start + theta_min
+        excitation(t_start + 0.5 * theta_min, p, ew[1])
+        excitation(t_event, p, ew[2])
         _rk4(
+            t_start,
             y,
             V,
             theta_min,
@@ -256,11 +486,20 @@ def _substeps(
             y[i] = ynew[i]
             for j in range(k):
                 V[i, j] = Vnew[i, j]
-        switching(y, p, ge)
-        s[i_min] = -s[i_min]
+        switching(t_event, y, p, ge)
+        if not ANY_EVENT_MAP or SWITCH_KIND[i_min] == KINK:
+            s[i_min] = -s[i_min]
+        else:
+            if _event_map(t_event, y, V, ew[2], p, s, i_min, k, gend) != OK:
+                info[0] = i_min
+                info[1] = t_event
+                return -2
         for i in range(N_SWITCH):
-            # coincident surfaces (e.g. backlash b = 0) switch together
-            if i != i_min and crossed[i] != 0.0:
+            if SWITCH_KIND[i_min] == RESET:
+                break  # the reset set every sign from the new state
+            # coincident kinks (e.g. backlash b = 0) switch together; other coincident events
+            # are applied one by one (the next crossing is found at θ = 0)
+            if i != i_min and crossed[i] != 0.0 and SWITCH_KIND[i] == KINK:
                 if (ge[i] >= 0.0) != (s[i] > 0.0) or abs(ge[i]) <= gtol:
                     s[i] = -s[i]
         events += 1
@@ -269,6 +508,74 @@ def _substeps(
         off += theta_min
         if off >= h:
             return events
+
+
+@kernel_inline
+def _step(
+    tau,
+    y,
+    V,
+    h,
+    e1,
+    e2,
+    e3,
+    p,
+    s,
+    g,
+    ge,
+    gend,
+    crossed,
+    ew,
+    ynew,
+    Vnew,
+    wy,
+    wV,
+    ytmp,
+    Vtmp,
+    jac,
+    k,
+    locate,
+    plain,
+    max_switches,
+    info,
+):
+    """One step of size h from time tau: a trial RK4 step, redone through the events when a
+    switching function changed sign. Returns the events located, or a negative code of
+    :func:`_substeps`."""
+    _rk4(tau, y, V, h, e1, e2, e3, p, s, g, plain, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k)
+    crossing = False
+    if locate:
+        switching(tau + h, ynew, p, ge)
+        crossing = _crossed(ge, s)
+    if crossing:
+        return _substeps(
+            y,
+            V,
+            tau,
+            h,
+            p,
+            s,
+            g,
+            ge,
+            gend,
+            crossed,
+            ew,
+            ynew,
+            Vnew,
+            wy,
+            wV,
+            ytmp,
+            Vtmp,
+            jac,
+            k,
+            max_switches,
+            info,
+        )
+    for i in range(DIM):
+        y[i] = ynew[i]
+        for c in range(k):
+            V[i, c] = Vnew[i, c]
+    return 0
 
 
 @njit(cache=True)
@@ -290,13 +597,16 @@ def integrate_point(
     hist_stride,
     hist,
     runaway_limit,
+    pair,
+    u0,
+    d0,
 ):
     """Integrate one parameter point: transient, then the analysed periods.
 
     Parameters
     ----------
     y0 : (dim,) initial state at τ = 0
-    V0 : (DIM, N_TANGENT) initial tangent vectors (N_TANGENT = 0: no Lyapunov exponents)
+    V0 : (DIM, N_TANGENT) initial tangent vectors (N_TANGENT = 0: no variational exponents)
     p : packed model parameters (model's ``pack``)
     period : forcing period T (dimensionless time); Poincaré samples every T
     periodic : excitation is T-periodic (tabulate it once, evaluate it at τ mod T)
@@ -311,17 +621,23 @@ def integrate_point(
     hist_stride : record the state every hist_stride steps of the analysed periods (0: none)
     hist : (n_hist, dim) output buffer for the history
     runaway_limit : |y_i| above this is a failure (status RUNAWAY)
+    pair : also integrate the two-trajectory estimate of the largest exponent
+    u0 : (dim,) unit vector, direction of the first separation of the second trajectory
+    d0 : separation of the two trajectories (Euclidean, in state units)
 
     Returns
     -------
-    status : int (OK, NONFINITE, RUNAWAY, SWITCH_LIMIT)
+    status : int (OK, NONFINITE, RUNAWAY, SWITCH_LIMIT, SLIDING)
     y : (dim,) final state, V : (DIM, N_TANGENT) final tangent vectors
-    lyapunov : (N_TANGENT,) exponents per unit dimensionless time (NaN unless status OK)
+    lyapunov : (N_TANGENT,) exponents per unit time (NaN unless status OK)
     poincare : (max_poincare, n_obs_out) samples, NaN-padded; n_poincare : count
     rms : (n_obs_out,)
-    n_events : switching crossings located
+    n_events : switching events located (of the reference trajectory)
     n_hist : rows written to hist
     periods_done : forcing periods completed
+    counts : (2,) int64: events in the analysed periods, events of the second trajectory
+    pair_lyapunov : two-trajectory largest exponent per unit time (NaN unless pair and OK)
+    info : (2,) float64: surface index and time of a SLIDING stop (else NaN)
     """
     n_out = obs_index.shape[0]
     y = y0.copy()
@@ -329,8 +645,10 @@ def integrate_point(
     poincare = np.full((max_poincare, n_out), np.nan)
     rms = np.zeros(n_out)
     lyap = np.full(N_TANGENT, np.nan)
-    table = np.empty((2 * steps_per_period + 1, N_EXCITATION))
+    table = np.empty((2 * steps_per_period + 1, N_EXCITATION_ALLOC))
     obs = np.empty(N_OBSERVABLES)
+    counts = np.zeros(2, np.int64)
+    extra = np.full(3, np.nan)  # pair exponent, sliding surface, sliding time
     out = _periods(
         y,
         V,
@@ -353,9 +671,28 @@ def integrate_point(
         rms,
         lyap,
         table,
+        pair,
+        u0,
+        d0,
+        counts,
+        extra,
     )
     status, n_poincare, n_events, n_hist, per = out
-    return status, y, V, lyap, poincare, n_poincare, rms, n_events, n_hist, per
+    return (
+        status,
+        y,
+        V,
+        lyap,
+        poincare,
+        n_poincare,
+        rms,
+        n_events,
+        n_hist,
+        per,
+        counts,
+        extra[0],
+        extra[1:].copy(),
+    )
 
 
 @kernel_function
@@ -381,6 +718,11 @@ def _periods(
     rms,
     lyap,
     table,
+    pair,
+    u0,
+    d0,
+    counts,
+    extra,
 ):
     """The time loop of :func:`integrate_point`.
 
@@ -396,11 +738,11 @@ def _periods(
         y[i] = y_io[i]
         for c in range(k):
             V[i, c] = V_io[i, c]
-    s = stack_array_1d(N_SWITCH)
-    g = stack_array_1d(N_SWITCH)
-    ge = stack_array_1d(N_SWITCH)
-    gend = stack_array_1d(N_SWITCH)
-    crossed = stack_array_1d(N_SWITCH)
+    s = stack_array_1d(N_SWITCH_ALLOC)
+    g = stack_array_1d(N_SWITCH_ALLOC)
+    ge = stack_array_1d(N_SWITCH_ALLOC)
+    gend = stack_array_1d(N_SWITCH_ALLOC)
+    crossed = stack_array_1d(N_SWITCH_ALLOC)
     ynew = stack_array_1d(DIM)
     Vnew = stack_array_2d(DIM, N_TANGENT)
     wy = stack_array_2d(4, DIM)
@@ -408,8 +750,14 @@ def _periods(
     ytmp = stack_array_1d(DIM)
     Vtmp = stack_array_2d(DIM, N_TANGENT)
     jac = stack_array_2d(DIM, DIM)
-    ew = stack_array_2d(3, N_EXCITATION)
+    ew = stack_array_2d(3, N_EXCITATION_ALLOC)
+    es = stack_array_2d(3, N_EXCITATION_ALLOC)
+    eo = stack_array_1d(N_EXCITATION_ALLOC)
+    info = stack_array_1d(2)
     lsum = stack_array_1d(N_TANGENT)
+    # the second trajectory of the two-trajectory estimate (no tangent vectors: k = 0)
+    z = stack_array_1d(DIM)
+    sz = stack_array_1d(N_SWITCH_ALLOC)
     for c in range(k):
         lsum[c] = 0.0
     n_out = obs_index.shape[0]
@@ -420,9 +768,16 @@ def _periods(
         for j in range(2 * n + 1):
             excitation(0.5 * h * j, p, table[j])
 
-    switching(y, p, g)
+    switching(0.0, y, p, g)
     for i in range(N_SWITCH):
         s[i] = 1.0 if g[i] >= 0.0 else -1.0
+    pair_sum = 0.0
+    if pair:
+        for i in range(DIM):
+            z[i] = y[i] + d0 * u0[i]
+        switching(0.0, z, p, g)
+        for i in range(N_SWITCH):
+            sz[i] = 1.0 if g[i] >= 0.0 else -1.0
 
     total = transient_periods + periods
     first_sample = total - min(max_poincare, periods)
@@ -437,30 +792,63 @@ def _periods(
         analysed = per >= transient_periods
         tau_base = 0.0 if periodic else per * period
         for j in range(n):
+            tau = tau_base + j * h
             if periodic:
                 e1 = table[2 * j]
                 e2 = table[2 * j + 1]
                 e3 = table[2 * j + 2]
             else:
-                excitation(tau_base + j * h, p, ew[0])
-                excitation(tau_base + (j + 0.5) * h, p, ew[1])
-                excitation(tau_base + (j + 1) * h, p, ew[2])
-                e1 = ew[0]
-                e2 = ew[1]
-                e3 = ew[2]
-            _rk4(y, V, h, e1, e2, e3, p, s, g, plain, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k)
-            crossing = False
-            if locate:
-                switching(ynew, p, ge)
-                crossing = _crossed(ge, s)
-            if crossing:
-                ev = _substeps(
-                    y,
+                excitation(tau, p, es[0])
+                excitation(tau_base + (j + 0.5) * h, p, es[1])
+                excitation(tau_base + (j + 1) * h, p, es[2])
+                e1 = es[0]
+                e2 = es[1]
+                e3 = es[2]
+            ev = _step(
+                tau,
+                y,
+                V,
+                h,
+                e1,
+                e2,
+                e3,
+                p,
+                s,
+                g,
+                ge,
+                gend,
+                crossed,
+                ew,
+                ynew,
+                Vnew,
+                wy,
+                wV,
+                ytmp,
+                Vtmp,
+                jac,
+                k,
+                locate,
+                plain,
+                max_switches,
+                info,
+            )
+            if ev < 0:
+                status = SWITCH_LIMIT if ev == -1 else SLIDING
+                break
+            n_events += ev
+            if analysed:
+                counts[0] += ev
+            if PAIR_KERNEL and pair:
+                ev = _step(
+                    tau,
+                    z,
                     V,
-                    tau_base + j * h,
                     h,
+                    e1,
+                    e2,
+                    e3,
                     p,
-                    s,
+                    sz,
                     g,
                     ge,
                     gend,
@@ -473,21 +861,23 @@ def _periods(
                     ytmp,
                     Vtmp,
                     jac,
-                    k,
+                    0,
+                    locate,
+                    plain,
                     max_switches,
+                    info,
                 )
                 if ev < 0:
-                    status = SWITCH_LIMIT
+                    status = SWITCH_LIMIT if ev == -1 else SLIDING
                     break
-                n_events += ev
-            else:
-                for i in range(DIM):
-                    y[i] = ynew[i]
-                    for c in range(k):
-                        V[i, c] = Vnew[i, c]
+                counts[1] += ev
             if analysed:
                 if want_rms:
-                    observables(y, p, obs)
+                    if periodic:
+                        observables(tau_base + (j + 1) * h, y, e3, p, obs)
+                    else:
+                        excitation(tau_base + (j + 1) * h, p, eo)
+                        observables(tau_base + (j + 1) * h, y, eo, p, obs)
                     for i in range(n_out):
                         rms[i] += obs[obs_index[i]] ** 2
                 if hist_stride > 0:
@@ -497,6 +887,9 @@ def _periods(
                             hist[n_hist, i] = y[i]
                         n_hist += 1
         if status != OK:
+            if status == SLIDING:
+                extra[1] = info[0]
+                extra[2] = info[1] + (per * period if periodic else 0.0)
             break
         # End of a forcing period: checks, Poincaré sample, renormalization.
         for i in range(DIM):
@@ -506,8 +899,13 @@ def _periods(
                 status = RUNAWAY
         if status != OK:
             break
+        t_end = tau_base + n * h
         if per >= first_sample:
-            observables(y, p, obs)
+            if periodic:
+                observables(t_end, y, table[2 * n], p, obs)
+            else:
+                excitation(t_end, p, eo)
+                observables(t_end, y, eo, p, obs)
             for i in range(n_out):
                 poincare[n_poincare, i] = obs[obs_index[i]]
             n_poincare += 1
@@ -532,6 +930,22 @@ def _periods(
                     lsum[c] += math.log(norm)
             if status != OK:
                 break
+        if PAIR_KERNEL and pair:
+            dist = 0.0
+            for i in range(DIM):
+                dist += (z[i] - y[i]) ** 2
+            dist = math.sqrt(dist)
+            if not (dist > 0.0 and math.isfinite(dist)):
+                status = NONFINITE
+                break
+            if analysed:
+                pair_sum += math.log(dist / d0)
+            for i in range(DIM):
+                z[i] = y[i] + (z[i] - y[i]) * (d0 / dist)
+            # the renormalized trajectory takes the branches of where it now is
+            switching(t_end if not periodic else 0.0, z, p, g)
+            for i in range(N_SWITCH):
+                sz[i] = 1.0 if g[i] >= 0.0 else -1.0
         per += 1
 
     for i in range(DIM):
@@ -542,6 +956,8 @@ def _periods(
         t_analysed = periods * period
         for c in range(k):
             lyap[c] = lsum[c] / t_analysed
+        if pair:
+            extra[0] = pair_sum / t_analysed
         if want_rms:
             for i in range(n_out):
                 rms[i] = math.sqrt(rms[i] / (periods * n))

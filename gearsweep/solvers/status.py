@@ -1,12 +1,13 @@
 """Status codes of a computed point (0 = ok) and what they tell the user to do.
 
-Codes 1–3 come from the kernels; the others from the Python side of a run.
+Codes 1–4 come from the kernels; the others from the Python side of a run.
 """
 
 OK = 0
 NONFINITE = 1
 RUNAWAY = 2
 SWITCH_LIMIT = 3
+SLIDING = 4
 WORKER_LOST = 8
 EXCEPTION = 9
 OUT_OF_RANGE = 10
@@ -17,6 +18,8 @@ MESSAGES = {
     RUNAWAY: "state exceeded the runaway limit (unbounded response); check damping and forcing",
     SWITCH_LIMIT: "too many switching crossings within one step (chattering or grazing); "
     "try more steps_per_period or raise solver.max_switches_per_step",
+    SLIDING: "sliding motion on a jump surface (both sides' fields point into it: Filippov "
+    "sliding, which this engine does not integrate); the point is stopped there",
     WORKER_LOST: "the worker process computing this point died each time it was tried (killed, "
     "out of memory or crashed); rerun with fewer --jobs or look at the system log",
     EXCEPTION: "the worker raised an exception (message recorded in the store)",
@@ -24,3 +27,11 @@ MESSAGES = {
     "backlash from a wide normal): it describes no gear pair and is not integrated; use "
     "distribution: truncated_normal or a smaller variance",
 }
+
+
+def sliding_message(surface: str, tau: float) -> str:
+    """The message of a SLIDING stop, with the surface and the time."""
+    return (
+        f"sliding motion on surface {surface} at τ = {tau:.6g} (both sides' fields point into "
+        "it: Filippov sliding, which this engine does not integrate); the point is stopped there"
+    )

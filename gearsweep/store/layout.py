@@ -133,6 +133,16 @@ ROOT = GroupSpec(
         AttrSpec("complete", "bool", "every point and the stochastic study are done"),
         AttrSpec("versions", "json", "versions of Python, numpy, scipy, numba, h5py"),
         AttrSpec("derived_params", "json", "values the model derived from the parameters"),
+        AttrSpec(
+            "model_params",
+            "json",
+            "the model's dimensionless parameters used (sweeps and points override some)",
+        ),
+        AttrSpec(
+            "physical_params",
+            "json",
+            "the inputs in physical units they were converted from (`model.physical`; {} if none)",
+        ),
         AttrSpec("jobs", "int", "worker processes asked for"),
         AttrSpec("jobs_used", "int", "worker processes used (1: in-process)"),
         AttrSpec("backend", "str", "loky or dask"),

@@ -79,6 +79,8 @@ class StoreHeader:
     complete: bool
     versions: dict
     derived_params: dict
+    model_params: dict
+    physical_params: dict
     jobs: int
     jobs_used: int
     backend: str
