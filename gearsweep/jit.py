@@ -16,6 +16,54 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 from numba.np.arrayobj import make_array, populate_array
 
+
+
+def _faster_ir_inlining() -> bool:
+    """Make numba's IR-level inlining copy a callee's blocks in one ``deepcopy``.
+
+    numba's ``InlineWorker.inline_ir`` deep-copies the callee IR block by block; every block
+    refers to the function's one ``Scope`` (all its variables), so each block copy copies the
+    whole scope again: the cost grows with blocks × variables, and the kernels (whose RK4
+    stages and model functions are inlined at IR level) spent two thirds of their compile time
+    in it (57 of 90 s for a two-state model). Copying the blocks together, with one memo,
+    gives the same IR (one scope, shared as in the original) in a fraction of the time.
+
+    The method's source is patched at that one statement only when it reads exactly as in
+    the numba version it was written against (0.68); otherwise nothing changes (compiles
+    are just slower). Returns whether the patch is in place. The compiled code is the same
+    either way (the kernel tests run with it).
+    """
+    import inspect
+    import textwrap
+
+    from numba.core import inline_closurecall as ic
+
+    if getattr(ic.InlineWorker.inline_ir, "_gearsweep_patched", False):
+        return True
+    old = (
+        "        kernel_copy.blocks = {}\n"
+        "        for block_label, block in the_ir.blocks.items():\n"
+        "            new_block = copy.deepcopy(the_ir.blocks[block_label])\n"
+        "            kernel_copy.blocks[block_label] = new_block\n"
+    )
+    new = "        kernel_copy.blocks = copy.deepcopy(the_ir.blocks)\n"
+    try:
+        source = textwrap.dedent(inspect.getsource(ic.InlineWorker.inline_ir))
+    except (OSError, TypeError):  # pragma: no cover - no source available
+        return False
+    if source.count(old) != 1:
+        return False
+    namespace: dict = {}
+    code = compile(source.replace(old, new), ic.__file__, "exec")
+    exec(code, ic.__dict__, namespace)  # noqa: S102 - numba's own source, one statement changed
+    patched = namespace["inline_ir"]
+    patched._gearsweep_patched = True
+    ic.InlineWorker.inline_ir = patched
+    return True
+
+
+FASTER_INLINING = _faster_ir_inlining()
+
 kernel_function = njit(cache=True, _nrt=False)
 kernel_inline = njit(cache=True, _nrt=False, inline="always")
 
