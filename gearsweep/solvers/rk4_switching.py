@@ -783,6 +783,8 @@ def _periods(
     first_sample = total - min(max_poincare, periods)
     n_poincare = 0
     n_events = 0
+    n_events_analysed = 0
+    n_events_pair = 0
     n_hist = 0
     status = OK
     plain = not locate
@@ -837,7 +839,7 @@ def _periods(
                 break
             n_events += ev
             if analysed:
-                counts[0] += ev
+                n_events_analysed += ev
             if PAIR_KERNEL and pair:
                 ev = _step(
                     tau,
@@ -870,7 +872,7 @@ def _periods(
                 if ev < 0:
                     status = SWITCH_LIMIT if ev == -1 else SLIDING
                     break
-                counts[1] += ev
+                n_events_pair += ev
             if analysed:
                 if want_rms:
                     if periodic:
@@ -952,6 +954,8 @@ def _periods(
         y_io[i] = y[i]
         for c in range(k):
             V_io[i, c] = V[i, c]
+    counts[0] = n_events_analysed
+    counts[1] = n_events_pair
     if status == OK:
         t_analysed = periods * period
         for c in range(k):
