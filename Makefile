@@ -35,6 +35,7 @@ test-slow: $(STAMP_DEV)
 bench: $(STAMP)
 	$(PY) benchmarks/bench.py
 	$(PY) benchmarks/bench_stochastic.py
+	$(PY) benchmarks/bench_size.py
 
 lint: $(STAMP_DEV)
 	$(VENV)/bin/ruff check gearsweep tests benchmarks

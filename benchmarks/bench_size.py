@@ -48,8 +48,12 @@ print(json.dumps({"import_s": t1 - t0, "kernel_s": t2 - t1,
 """
 
 
-def measure(model_file: Path, k: int, kernels: Path, periods: int) -> dict:
-    env = {"GEARSWEEP_KERNEL_DIR": str(kernels), "PATH": "/usr/bin:/bin"}
+def measure(model_file: Path, k: int, kernels: Path, periods: int, fast: bool = True) -> dict:
+    env = {
+        "GEARSWEEP_KERNEL_DIR": str(kernels),
+        "PATH": "/usr/bin:/bin",
+        "GEARSWEEP_FAST_INLINE": "1" if fast else "0",
+    }
     cmd = [sys.executable, "-c", MEASURE, str(model_file), str(k), "128", str(periods)]
     out = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=3600)
     if out.returncode != 0:
@@ -61,6 +65,11 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dims", type=int, nargs="+", default=[2, 6, 14, 38])
     ap.add_argument("--quick", action="store_true", help="fewer periods per timing")
+    ap.add_argument(
+        "--numba-inlining",
+        action="store_true",
+        help="compile with numba's own IR inliner (GEARSWEEP_FAST_INLINE=0): the 'before' row",
+    )
     args = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -73,8 +82,9 @@ def main() -> int:
                 kernels = tmp / f"kernels_{dim}_{k}"
                 periods = max(2, (20 if args.quick else 100) // max(1, dim * k // 16))
                 t = time.perf_counter()
-                cold = measure(model_file, k, kernels, periods)
-                warm = measure(model_file, k, kernels, periods)
+                fast = not args.numba_inlining
+                cold = measure(model_file, k, kernels, periods, fast)
+                warm = measure(model_file, k, kernels, periods, fast)
                 rows.append((dim, k, cold["kernel_s"], warm["kernel_s"], warm["ns_per_step"]))
                 print(
                     f"DIM {dim:>3}  k {k:>3}: compile {cold['kernel_s']:7.1f} s, "

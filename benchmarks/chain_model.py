@@ -95,8 +95,9 @@ MODEL = Model(
         Parameter("zeta", "damping ratio", "-", 0.05, "benchmark", minimum=0.0),
         Parameter("backlash", "half backlash b", "-", 0.1, "benchmark", minimum=0.0),
         Parameter("force", "forcing amplitude on the first mass", "-", 0.5, "benchmark"),
-        Parameter("omega", "forcing frequency", "-", 0.8, "benchmark", minimum=0.0,
-                  exclusive_minimum=True),
+        Parameter(
+            "omega", "forcing frequency", "-", 0.8, "benchmark", minimum=0.0, exclusive_minimum=True
+        ),
     ],
     dim=2 * N_MASSES,
     n_excitation=1,

@@ -212,7 +212,24 @@ def validate(config, overrides) -> None:
     """Check CONFIG and print it resolved, with defaults filled in. Writes nothing."""
     from gearsweep.config import dump_study
 
-    click.echo(dump_study(_load(config, overrides)), nl=False)
+    study = _load(config, overrides)
+    click.echo(dump_study(study), nl=False)
+    if study.solver.steps_per_period == "auto":
+        click.echo(f"# steps_per_period auto: {_auto_steps_text(study)}")
+
+
+def _auto_steps_text(study) -> str:
+    """The steps per period ``auto`` gives: one number, or the range over the sweep."""
+    steps = [study.solver_for(study.model.params.as_dict()).steps_per_period]
+    if study.sweep is not None:
+        values = study.sweep.values.values()
+        if len(values) > 2001:
+            values = values[:: len(values) // 2000]
+        steps += [
+            study.point_settings(study.sweep.parameter, v)[1].steps_per_period for v in values
+        ]
+    lo, hi = min(steps), max(steps)
+    return f"{lo} steps per forcing period" if lo == hi else f"{lo} to {hi} steps per period"
 
 
 # ------------------------------------------------------------------------------ plot
@@ -275,9 +292,7 @@ def _info_lines(reader) -> list[str]:
     if h.derived_params:
         out.append("derived   " + ", ".join(f"{k} = {v:.6g}" for k, v in h.derived_params.items()))
     if h.physical_params:
-        out.append(
-            "physical  " + ", ".join(f"{k} = {v:.6g}" for k, v in h.physical_params.items())
-        )
+        out.append("physical  " + ", ".join(f"{k} = {v:.6g}" for k, v in h.physical_params.items()))
     for line in reader.lines():
         out.append(_info_line(line))
     points = reader.points()

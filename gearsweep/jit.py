@@ -10,12 +10,13 @@ a switching sign was enough); on the backlash right-hand side that made one eval
 its caller at numba's IR level (model functions and the RK4 stage), so LLVM sees one function.
 """
 
+import os
+
 import numpy as np
 from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 from numba.np.arrayobj import make_array, populate_array
-
 
 
 def _faster_ir_inlining() -> bool:
@@ -31,7 +32,8 @@ def _faster_ir_inlining() -> bool:
     The method's source is patched at that one statement only when it reads exactly as in
     the numba version it was written against (0.68); otherwise nothing changes (compiles
     are just slower). Returns whether the patch is in place. The compiled code is the same
-    either way (the kernel tests run with it).
+    either way (the kernel tests run with it). ``GEARSWEEP_FAST_INLINE=0`` leaves numba as it
+    is (benchmarks/bench_size.py measures both).
     """
     import inspect
     import textwrap
@@ -40,6 +42,8 @@ def _faster_ir_inlining() -> bool:
 
     if getattr(ic.InlineWorker.inline_ir, "_gearsweep_patched", False):
         return True
+    if os.environ.get("GEARSWEEP_FAST_INLINE", "1") == "0":  # the switch to measure without it
+        return False
     old = (
         "        kernel_copy.blocks = {}\n"
         "        for block_label, block in the_ir.blocks.items():\n"

@@ -14,6 +14,7 @@ import numpy as np
 from gearsweep.jit import kernel_inline
 from gearsweep.models.base import Model, Parameter
 
+
 @kernel_inline
 def excitation(tau, p, e):
     e[0] = p[3] * math.cos(p[4] * tau)

@@ -480,7 +480,9 @@ def test_reference_lists_every_section_and_key():
         "### `model.params` of `sbg_mesh`",
     ):
         assert title + "\n" in reference
-    assert "| `steps_per_period` | `auto` | `auto`, or an integer >= 8, at most 1000000 |" in reference
+    assert (
+        "| `steps_per_period` | `auto` | `auto`, or an integer >= 8, at most 1000000 |" in reference
+    )
     assert "threshold" not in reference
 
 

@@ -54,7 +54,9 @@ def _run(model, prm, **kw):
 # ------------------------------------------------------------------------ the studies run
 
 
-@pytest.mark.parametrize("name", ["duffing", "impact_oscillator", "friction_oscillator", "meissner"])
+@pytest.mark.parametrize(
+    "name", ["duffing", "impact_oscillator", "friction_oscillator", "meissner"]
+)
 def test_example_study_runs(name, tmp_path):
     overrides = ["solver.transient_periods=20", "solver.periods=60"]
     if name == "meissner":
@@ -166,7 +168,9 @@ def test_impact_exponent_sum_is_liouville_plus_restitution(omega):
     prm = {**model.defaults(), "omega": omega}
     T = model.period(prm)
     periods = 1000
-    res = _run(model, prm, steps_per_period=128, transient_periods=200, periods=periods, exponents=2)
+    res = _run(
+        model, prm, steps_per_period=128, transient_periods=200, periods=periods, exponents=2
+    )
     assert res.status == 0, res.message
     nu = res.n_events_analysed / (periods * T)
     assert nu > 0.1  # it does impact
@@ -260,12 +264,71 @@ def test_meissner_monodromy_is_product_of_exponentials(omega, zeta):
     np.testing.assert_allclose(M, exact, rtol=0, atol=1e-8)
     multipliers = np.sort_complex(np.linalg.eigvals(M))
     np.testing.assert_allclose(multipliers, np.sort_complex(np.linalg.eigvals(exact)), atol=1e-8)
-    res = _run(model, prm, y0=y0, steps_per_period=250, transient_periods=0, periods=3,
-               exponents=0, rms=False)
+    res = _run(
+        model,
+        prm,
+        y0=y0,
+        steps_per_period=250,
+        transient_periods=0,
+        periods=3,
+        exponents=0,
+        rms=False,
+    )
     assert res.n_events == 6
-    plain = _run(model, prm, y0=y0, steps_per_period=250, transient_periods=0, periods=1,
-                 exponents=0, rms=False, locate=False)
-    located = _run(model, prm, y0=y0, steps_per_period=250, transient_periods=0, periods=1,
-                   exponents=0, rms=False)
+    plain = _run(
+        model,
+        prm,
+        y0=y0,
+        steps_per_period=250,
+        transient_periods=0,
+        periods=1,
+        exponents=0,
+        rms=False,
+        locate=False,
+    )
+    located = _run(
+        model,
+        prm,
+        y0=y0,
+        steps_per_period=250,
+        transient_periods=0,
+        periods=1,
+        exponents=0,
+        rms=False,
+    )
     assert np.abs(located.final_state - exact @ y0).max() < 1e-8
     assert np.abs(plain.final_state - exact @ y0).max() > 1e-5
+
+
+def test_models_doc_shows_the_current_duffing_example():
+    """docs/models.md quotes examples/models/duffing.py whole as the contract's example."""
+    doc = (EXAMPLES.parent / "docs" / "models.md").read_text()
+    assert (EXAMPLES / "models" / "duffing.py").read_text() in doc
+
+
+def test_faster_numba_inlining_is_in_place():
+    """gearsweep.jit patches one statement of numba's IR inliner (compile time 44 s -> 18 s for
+    the seed-000 kernel); with another numba version the patch may not apply (then compiles are
+    slower, results the same). This test says when that happens."""
+    import gearsweep.jit as jit
+
+    assert jit.FASTER_INLINING
+
+
+def test_observables_read_the_excitation():
+    """Duffing's third observable is the forcing γ cos ωτ, read from the excitation values: at
+    the Poincaré samples (τ = kT) it is γ."""
+    model = example_model("duffing")
+    prm = model.defaults()
+    res = _run(
+        model,
+        prm,
+        steps_per_period=64,
+        transient_periods=0,
+        periods=5,
+        exponents=0,
+        observables=[0, 2],
+        max_poincare=5,
+    )
+    np.testing.assert_allclose(res.poincare[:, 1], prm["gamma"], rtol=1e-12)
+    assert res.rms[1] == pytest.approx(prm["gamma"] / math.sqrt(2), rel=1e-3)

@@ -94,7 +94,11 @@ def test_plugin_that_does_not_compile_exits_2(tmp_path):
     (tmp_path / "typo.py").write_text(text)
     study = _study(tmp_path, "./typo.py", "solver: {periods: 2, transient_periods: 0}\n")
     out = gearsweep(
-        "run", study.name, "--out", str(tmp_path / "p.h5"), cwd=tmp_path,
+        "run",
+        study.name,
+        "--out",
+        str(tmp_path / "p.h5"),
+        cwd=tmp_path,
         env={"GEARSWEEP_KERNEL_DIR": str(tmp_path / "kernels")},
     )
     assert out.returncode == 2, out.stderr

@@ -43,8 +43,11 @@ def test_auto_steps_follow_the_fastest_frequency(tmp_path):
     assert steps[2.0] == 64
     params, solver = study.point_settings("omega", 0.1)
     record, _, _ = compute_point(
-        model, study, params, solver.__class__(**{**solver.__dict__, "periods": 2,
-                                                  "transient_periods": 0}), None
+        model,
+        study,
+        params,
+        solver.__class__(**{**solver.__dict__, "periods": 2, "transient_periods": 0}),
+        None,
     )
     assert record.steps_per_period == steps[0.1]
 
@@ -79,15 +82,20 @@ def test_two_trajectory_needs_one_exponent(tmp_path):
 def test_two_trajectory_estimate_of_the_default_study_point(tmp_path):
     """sbg_mesh at b = 1.9 (contact lost every period): the two estimates agree."""
     study = load_study(
-        write(tmp_path, BASE + "solver: {steps_per_period: 256, periods: 400, "
-              "transient_periods: 100}\n"),
+        write(
+            tmp_path,
+            BASE + "solver: {steps_per_period: 256, periods: 400, transient_periods: 100}\n",
+        ),
     )
     model = get_model("sbg_mesh")
     params, solver = study.point_settings("backlash", 1.9)
     var, _, _ = compute_point(model, study, params, solver, None)
     study2 = load_study(
-        write(tmp_path, BASE + "solver: {steps_per_period: 256, periods: 400, "
-              "transient_periods: 100}\nanalysis: {lyapunov: {method: two_trajectory}}\n"),
+        write(
+            tmp_path,
+            BASE + "solver: {steps_per_period: 256, periods: 400, "
+            "transient_periods: 100}\nanalysis: {lyapunov: {method: two_trajectory}}\n",
+        ),
     )
     pair, _, _ = compute_point(model, study2, params, solver, None)
     assert var.n_events > 0

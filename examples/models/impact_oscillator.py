@@ -48,6 +48,14 @@ def switching(tau, y, p, g):
 
 
 @kernel_inline
+def switching_gradient(tau, y, p, i, grad):
+    """∂g/∂(x, x') = (−1, 0), ∂g/∂τ = 0 (given here; R_y is left to finite differences)."""
+    grad[0] = -1.0
+    grad[1] = 0.0
+    grad[2] = 0.0
+
+
+@kernel_inline
 def reset(tau, y, p, i, yout):
     """Impact: x'⁺ = −r x'⁻ (Newton's law of restitution)."""
     yout[0] = y[0]

@@ -38,9 +38,7 @@ class ModelName(Check):
             try:
                 get_model(name)
             except ModelLoadError as exc:
-                raise ctx.error(
-                    path, f"plug-in model {exc.source}: {exc.reason}", value
-                ) from None
+                raise ctx.error(path, f"plug-in model {exc.source}: {exc.reason}", value) from None
             return name
         reason = (
             f"unknown model. Registered models: {', '.join(names)}; or a plug-in model: a .py "

@@ -69,9 +69,7 @@ def _model_table(name: str) -> list[str]:
         lines += ["", f"`model.physical` of `{name}`: {model.physical.doc}", "", *_HEADER]
         for p in model.physical.parameters:
             meaning = p.meaning + (f" [{p.unit}]" if p.unit and p.unit != "-" else "")
-            lines.append(
-                _row(f"`{p.name}`", f"`{_fmt(p.default)}`", _parameter_valid(p), meaning)
-            )
+            lines.append(_row(f"`{p.name}`", f"`{_fmt(p.default)}`", _parameter_valid(p), meaning))
     return lines
 
 

@@ -111,9 +111,13 @@ class Study:
         cases.append((base, self.solver, ("solver", "steps_per_period"), ""))
         if self.sweep is not None:
             name = self.sweep.parameter
-            where = ("sweep", "values") if name == "solver.steps_per_period" else (
-                "solver",
-                "steps_per_period",
+            where = (
+                ("sweep", "values")
+                if name == "solver.steps_per_period"
+                else (
+                    "solver",
+                    "steps_per_period",
+                )
             )
             grid = self.sweep.values
             if len(grid) > STEP_CHECK_VALUES and grid.explicit is None:
@@ -126,8 +130,12 @@ class Study:
                 cases.append((params, solver, where, f" at {name} = {float(v):g}"))
         for i, entry in enumerate(self.points or ()):
             cases.append(
-                (self.with_points_overrides(entry), self.solver, ("solver", "steps_per_period"),
-                 f" at points[{i}]")
+                (
+                    self.with_points_overrides(entry),
+                    self.solver,
+                    ("solver", "steps_per_period"),
+                    f" at points[{i}]",
+                )
             )
         for params, solver, where, at in cases:
             n = solver.steps_per_period

@@ -86,9 +86,7 @@ def _import_file(path: Path) -> ModuleType:
         spec.loader.exec_module(module)
     except SyntaxError as exc:
         del sys.modules[name]
-        raise ModelLoadError(
-            str(path), f"syntax error at line {exc.lineno}: {exc.msg}"
-        ) from None
+        raise ModelLoadError(str(path), f"syntax error at line {exc.lineno}: {exc.msg}") from None
     except Exception as exc:
         del sys.modules[name]
         raise ModelLoadError(

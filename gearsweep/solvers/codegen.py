@@ -62,7 +62,9 @@ def model_block(model: Model) -> str:
     functions (placeholders for the optional ones it leaves out) and its sizes and surface
     kinds as compile-time constants."""
     module = importlib.import_module(model.module)
-    have = [f for f in REQUIRED_FUNCTIONS + OPTIONAL_FUNCTIONS if callable(getattr(module, f, None))]
+    have = [
+        f for f in REQUIRED_FUNCTIONS + OPTIONAL_FUNCTIONS if callable(getattr(module, f, None))
+    ]
     stub = [f for f in OPTIONAL_FUNCTIONS if f not in have and f != "switching"]
     lines = [f"from {model.module} import (  # noqa: F401"]
     lines += [f"    {f}," for f in sorted(have)]
