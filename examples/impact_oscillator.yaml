@@ -24,7 +24,7 @@ analysis:
   lyapunov: {exponents: 2}
 sweep:
   parameter: omega
-  values: {start: 0.5, stop: 3.0, num: 26}
+  values: {start: 0.5, stop: 1.7, num: 25}   # impacts at every frequency of the range
   direction: forward
 points:
   - {omega: 0.8}

@@ -146,6 +146,7 @@ def test_models_command_documents_a_plugin_file(tmp_path):
     assert bad.returncode == 2 and "nothere.py: no such file" in bad.stderr
 
 
+@pytest.mark.slow
 def test_plugin_kernel_is_cached_and_follows_edits(tmp_path):
     """Second process: the kernel loads from the cache (no new cache files); editing the model
     file writes a new kernel (numba's cache alone would not see the edit)."""

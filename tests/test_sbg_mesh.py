@@ -284,7 +284,7 @@ def test_pack_layout_round_trip():
         len(RICH["force_harmonics"]),
         len(RICH["error_harmonics"]),
     )
-    assert p.shape == (9 + 2 * (nk + nf + ne),)
+    assert p.shape == (10 + 2 * (nk + nf + ne),)
     header = [
         RICH["zeta"],
         RICH["d3"],
@@ -295,9 +295,10 @@ def test_pack_layout_round_trip():
         nk,
         nf,
         ne,
+        1.0,  # mean of κh (a stiffness_table may set another)
     ]
-    np.testing.assert_array_equal(p[:9], header)
-    pairs = p[9:].reshape(-1, 2)
+    np.testing.assert_array_equal(p[:10], header)
+    pairs = p[10:].reshape(-1, 2)
     np.testing.assert_array_equal(pairs[:nk], RICH["stiffness_harmonics"])
     np.testing.assert_array_equal(pairs[nk : nk + nf], RICH["force_harmonics"])
     w = RICH["omega"]
@@ -311,7 +312,7 @@ def test_pack_layout_round_trip():
         RICH, stiffness_harmonics=[], force_harmonics=[], error_harmonics=[], omega_force=None
     )
     q = MODEL.pack(bare)
-    assert q.shape == (9,)
+    assert q.shape == (10,)
     assert q[5] == RICH["omega"]
     assert tuple(q[6:9]) == (0.0, 0.0, 0.0)
 
