@@ -175,3 +175,24 @@ def test_plugin_kernel_is_cached_and_follows_edits(tmp_path):
     run("c.h5")
     kernels_now = [p.name for p in kernels.glob(f"kernel_{key}_k1_*.py")]
     assert len(kernels_now) == 1 and kernels_now[0] not in files
+
+
+def test_worker_processes_load_the_plugin_and_give_the_same_numbers(tmp_path):
+    """Two loky workers (not in-process): each imports the plug-in file by its canonical name
+    and loads its kernel; the store equals the in-process run's."""
+    import numpy as np
+
+    from gearsweep.runner import run_study
+    from gearsweep.store import open_store
+
+    study = load_study(
+        EXAMPLES / "duffing.yaml",
+        ["solver.transient_periods=5", "solver.periods=20", "points=null"],
+    )
+    one = run_study(study, tmp_path / "one.h5", jobs=1, quiet=True)
+    two = run_study(study, tmp_path / "two.h5", jobs=2, quiet=True, auto_jobs=False)
+    with open_store(one.store) as a, open_store(two.store) as b:
+        assert b.header().jobs_used == 2
+        la, lb = a.line("forward"), b.line("forward")
+        for field in ("lyapunov", "poincare", "rms", "final_state", "status"):
+            assert np.array_equal(getattr(la, field), getattr(lb, field), equal_nan=True), field
