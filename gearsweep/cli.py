@@ -222,11 +222,9 @@ def _auto_steps_text(study) -> str:
     """The steps per period ``auto`` gives: one number, or the range over the sweep."""
     steps = [study.solver_for(study.model.params.as_dict()).steps_per_period]
     if study.sweep is not None:
-        values = study.sweep.values.values()
-        if len(values) > 2001:
-            values = values[:: len(values) // 2000]
         steps += [
-            study.point_settings(study.sweep.parameter, v)[1].steps_per_period for v in values
+            study.point_settings(study.sweep.parameter, v)[1].steps_per_period
+            for v in study.sweep_sample()
         ]
     lo, hi = min(steps), max(steps)
     return f"{lo} steps per forcing period" if lo == hi else f"{lo} to {hi} steps per period"

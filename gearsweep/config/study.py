@@ -111,21 +111,9 @@ class Study:
         cases.append((base, self.solver, ("solver", "steps_per_period"), ""))
         if self.sweep is not None:
             name = self.sweep.parameter
-            where = (
-                ("sweep", "values")
-                if name == "solver.steps_per_period"
-                else (
-                    "solver",
-                    "steps_per_period",
-                )
-            )
-            grid = self.sweep.values
-            if len(grid) > STEP_CHECK_VALUES and grid.explicit is None:
-                # both ends and evenly spaced values between (without building a huge grid)
-                values = np.linspace(float(grid.start), float(grid.stop), STEP_CHECK_VALUES)
-            else:
-                values = grid.values()
-            for v in values:
+            swept = name == "solver.steps_per_period"
+            where = ("sweep", "values") if swept else ("solver", "steps_per_period")
+            for v in self.sweep_sample():
                 params, solver = self.point_settings(name, v, resolve_steps=False)
                 cases.append((params, solver, where, f" at {name} = {float(v):g}"))
         for i, entry in enumerate(self.points or ()):
@@ -153,6 +141,21 @@ class Study:
                     "per period, or `auto`",
                     n,
                 )
+
+    def sweep_sample(self, limit: int = STEP_CHECK_VALUES) -> np.ndarray:
+        """The sweep's values, or for a grid of more than ``limit`` both ends and evenly
+        spaced values between (without building a huge grid); empty without a sweep."""
+        if self.sweep is None:
+            return np.empty(0)
+        grid = self.sweep.values
+        if len(grid) > limit and grid.explicit is None:
+            return np.linspace(float(grid.start), float(grid.stop), limit)
+        values = grid.values()
+        return (
+            values
+            if len(values) <= limit
+            else values[np.linspace(0, len(values) - 1, limit).astype(int)]
+        )
 
     def solver_for(self, params: dict[str, Any], solver: Solver | None = None) -> Solver:
         """The solver settings of one parameter set, ``auto`` steps made a number."""

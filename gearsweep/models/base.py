@@ -103,16 +103,7 @@ class Parameter:
         if self.kind == HARMONICS:
             if not isinstance(value, list | tuple):
                 return "must be a list of [amplitude, phase_rad] pairs"
-            for k, pair in enumerate(value):
-                if (
-                    not isinstance(pair, list | tuple)
-                    or len(pair) != 2
-                    or not all(_is_number(v) for v in pair)
-                ):
-                    return f"entry {k} must be a pair [amplitude, phase_rad] of numbers"
-                if not all(np.isfinite(float(v)) for v in pair):
-                    return f"entry {k} must be finite"
-            return None
+            return _pairs_reason(value, "entry", "[amplitude, phase_rad]")
         if not _is_number(value):
             return f"must be a number, got {type(value).__name__}"
         v = float(value)
@@ -132,23 +123,32 @@ def _is_number(v: Any) -> bool:
     return isinstance(v, int | float) and not isinstance(v, bool)
 
 
-def _table_reason(value: Any) -> str | None:
-    """Why ``value`` is not a sampled table ([phase, value] pairs over one period), or None."""
-    if not isinstance(value, list | tuple):
-        return "must be a table: {file: samples.csv} or a list of [phase, value] pairs"
-    if len(value) < 3:
-        return f"a table needs at least 3 samples, got {len(value)}"
-    last = -1.0
+def _pairs_reason(value: Any, item: str, shape: str) -> str | None:
+    """Why the list ``value`` is not a list of pairs of finite numbers, or None."""
     for k, pair in enumerate(value):
         if (
             not isinstance(pair, list | tuple)
             or len(pair) != 2
             or not all(_is_number(v) for v in pair)
         ):
-            return f"sample {k} must be a pair [phase, value] of numbers"
-        phase, v = float(pair[0]), float(pair[1])
-        if not (np.isfinite(phase) and np.isfinite(v)):
-            return f"sample {k} must be finite"
+            return f"{item} {k} must be a pair {shape} of numbers"
+        if not all(np.isfinite(float(v)) for v in pair):
+            return f"{item} {k} must be finite"
+    return None
+
+
+def _table_reason(value: Any) -> str | None:
+    """Why ``value`` is not a sampled table ([phase, value] pairs over one period), or None."""
+    if not isinstance(value, list | tuple):
+        return "must be a table: {file: samples.csv} or a list of [phase, value] pairs"
+    if len(value) < 3:
+        return f"a table needs at least 3 samples, got {len(value)}"
+    reason = _pairs_reason(value, "sample", "[phase, value]")
+    if reason is not None:
+        return reason
+    last = -1.0
+    for k, pair in enumerate(value):
+        phase = float(pair[0])
         if not 0.0 <= phase < 1.0:
             return f"sample {k}: the phase {phase:g} must lie in [0, 1) (a fraction of the period)"
         if phase <= last:

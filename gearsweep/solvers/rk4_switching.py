@@ -752,7 +752,6 @@ def _periods(
     jac = stack_array_2d(DIM, DIM)
     ew = stack_array_2d(3, N_EXCITATION_ALLOC)
     es = stack_array_2d(3, N_EXCITATION_ALLOC)
-    eo = stack_array_1d(N_EXCITATION_ALLOC)
     info = stack_array_1d(2)
     lsum = stack_array_1d(N_TANGENT)
     # the second trajectory of the two-trajectory estimate (no tangent vectors: k = 0)
@@ -875,11 +874,9 @@ def _periods(
                 n_events_pair += ev
             if analysed:
                 if want_rms:
-                    if periodic:
-                        observables(tau_base + (j + 1) * h, y, e3, p, obs)
-                    else:
-                        excitation(tau_base + (j + 1) * h, p, eo)
-                        observables(tau_base + (j + 1) * h, y, eo, p, obs)
+                    # e3: the excitation at the end of the step (the step's own values; the
+                    # sub-steps of an event use other scratch)
+                    observables(tau_base + (j + 1) * h, y, e3, p, obs)
                     for i in range(n_out):
                         rms[i] += obs[obs_index[i]] ** 2
                 if hist_stride > 0:
@@ -906,8 +903,7 @@ def _periods(
             if periodic:
                 observables(t_end, y, table[2 * n], p, obs)
             else:
-                excitation(t_end, p, eo)
-                observables(t_end, y, eo, p, obs)
+                observables(t_end, y, es[2], p, obs)  # the last step's end: t_end
             for i in range(n_out):
                 poincare[n_poincare, i] = obs[obs_index[i]]
             n_poincare += 1
