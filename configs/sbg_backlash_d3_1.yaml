@@ -27,6 +27,12 @@ analysis:
   poincare: {observables: [mesh_displacement, mesh_velocity], max_points: 200}
   lyapunov: {exponents: 1}
   rms: true
+  # a second chaos indicator beside the LLE: the 0–1 test (Gottwald & Melbourne) on the
+  # Poincaré samples of λ, K per point at /sweep/<line>/zero_one
+  zero_one: true
+  # spectra of λ at every sweep point (the waterfall figure) and at the kept points: FFT over
+  # 64 forcing periods, Hann window, orders up to 4 ωh
+  spectrum: {observables: [mesh_displacement], sweep: true, max_harmonic: 4, periods: 64}
 sweep:
   parameter: backlash
   values: {start: 0.0, stop: 2.0, num: 401}

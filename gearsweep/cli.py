@@ -238,17 +238,28 @@ def _auto_steps_text(study) -> str:
 @click.option(
     "--format", "fmt", type=click.Choice(["png", "pdf", "svg"]), default="png", show_default=True
 )
-@click.option("--kind", "kinds", multiple=True, help="Figure kind(s) to render (repeatable).")
+@click.option(
+    "--kind",
+    "kinds",
+    multiple=True,
+    help="Figure kind(s) to render (repeatable); `--kind list` lists the kinds.",
+)
+@click.option("--list-kinds", is_flag=True, help="List the figure kinds and exit.")
 @click.option(
     "--out-dir",
     type=click.Path(file_okay=False),
     default=None,
     help="Output folder (default: <store folder>/<study>/).",
 )
-def plot(stores, fmt, kinds, out_dir) -> None:
+def plot(stores, fmt, kinds, list_kinds, out_dir) -> None:
     """Render the figures of each STORE (default: the newest store in results/)."""
-    from gearsweep.plot import KINDS, render
+    from gearsweep.plot import KINDS, kind_summaries, render
 
+    if list_kinds or "list" in kinds:
+        width = max(len(k) for k in KINDS)
+        for name, text in kind_summaries().items():
+            click.echo(f"{name:<{width}}  {text}")
+        return
     for kind in kinds:
         if kind not in KINDS:
             _fail(f"--kind {kind!r}: unknown figure kind; valid kinds: {', '.join(KINDS)}")
@@ -432,7 +443,14 @@ def _model_lines(m) -> list[str]:
 # ------------------------------------------------------------------------------ table
 
 
-TABLE_NAMES = ("stochastic", "critical_variance", "critical_values", "intervals")
+TABLE_NAMES = (
+    "stochastic",
+    "critical_variance",
+    "critical_values",
+    "intervals",
+    "indicators",
+    "map",
+)
 
 
 @main.command()
@@ -452,11 +470,12 @@ TABLE_NAMES = ("stochastic", "critical_variance", "critical_values", "intervals"
 )
 def table(store, which, as_csv) -> None:
     """The study's result tables: per mean, the chaotic index vs variance (seed 000 §3), the
-    critical variances and values; the intervals of motion along each sweep line."""
+    critical variances and values; the intervals of motion along each sweep line (per case),
+    the agreement of the two chaos indicators (with the 0–1 test), and per row of a map."""
     from gearsweep.tables import format_table, store_tables
 
     with _open(store) as reader:
-        tables = store_tables(reader.lines(), reader.stochastic())
+        tables = store_tables(reader.lines(), reader.stochastic(), reader.maps())
     if which:
         tables = [t for t in tables if t.name in which]
     if not tables:
@@ -467,6 +486,40 @@ def table(store, which, as_csv) -> None:
             f"--which ({', '.join(t.name for t in tables)})"
         )
     click.echo("\n".join(format_table(t, as_csv) for t in tables), nl=False)
+
+
+# ------------------------------------------------------------------------------ recommend
+
+
+@main.command()
+@click.argument("store", type=click.Path())
+@click.option(
+    "--sigma",
+    type=float,
+    default=None,
+    help="Production spread σ of the random parameter, in its unit (default: every σ of the "
+    "study's variance grid).",
+)
+@click.option(
+    "--max-chaotic",
+    type=float,
+    default=1.0,
+    show_default=True,
+    help="Largest acceptable chaotic index R, percent of the batch.",
+)
+@click.option("--csv", "as_csv", is_flag=True, help="Comma-separated values instead of Markdown.")
+def recommend(store, sigma, max_chaotic, as_csv) -> None:
+    """Tolerance design from a store: the mean values of the random parameter that keep the
+    chaotic index of a batch with spread σ at or below --max-chaotic (stochastic study), and
+    the stable intervals of each sweep line with their margins to the critical values."""
+    from gearsweep.recommend import format_tables, recommend_tables
+
+    with _open(store) as reader:
+        try:
+            tables = recommend_tables(reader, sigma, max_chaotic)
+        except ValueError as exc:
+            _fail(str(exc))
+    click.echo(format_tables(tables, as_csv), nl=False)
 
 
 if __name__ == "__main__":  # pragma: no cover

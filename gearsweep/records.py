@@ -34,6 +34,13 @@ class PointRecord:
     forcing_period : the forcing period T of this point, in model time units
     steps_per_period : integration steps per forcing period used for this point
     compute_s : wall time of the point in its worker, s
+    zero_one : K of the 0–1 test on the Poincaré samples (NaN: not computed)
+    spectrum : (n_spec, n_order) amplitude spectrum of each ``analysis.spectrum`` observable
+        on the orders (multiples of the forcing frequency) 0, 1/P, ..., max_harmonic
+        (empty: not computed)
+    peak_to_peak : (n_spec,) max − min of each spectrum observable over the analysed window
+    dominant_order : (n_spec, peaks) orders of the largest spectral peaks (NaN-padded)
+    dominant_amplitude : (n_spec, peaks) their amplitudes
     """
 
     status: int
@@ -48,6 +55,11 @@ class PointRecord:
     forcing_period: float
     steps_per_period: int
     compute_s: float = 0.0
+    zero_one: float = float("nan")
+    spectrum: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
+    peak_to_peak: np.ndarray = field(default_factory=lambda: np.empty(0))
+    dominant_order: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
+    dominant_amplitude: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
 
     @property
     def ok(self) -> bool:
@@ -65,7 +77,8 @@ class PointRecord:
 class HistoryRecord:
     """A kept time history (``points:`` entry): the point's record and its samples.
 
-    ``t`` (T,) sample times in model time units, ``state`` (T, dim) the state there.
+    ``t`` (T,) sample times in model time units, ``state`` (T, dim) the state there,
+    ``observables`` (T, n_observables) every observable of the model there.
     """
 
     index: int
@@ -73,6 +86,7 @@ class HistoryRecord:
     point: PointRecord
     t: np.ndarray
     state: np.ndarray
+    observables: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
 
     @property
     def n_samples(self) -> int:

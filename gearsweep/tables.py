@@ -13,9 +13,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gearsweep.analysis.classify import intervals, motion_label
+from gearsweep.analysis.classify import (
+    CHAOTIC,
+    PERIODIC,
+    QUASI_PERIODIC,
+    intervals,
+    is_chaotic,
+    motion_label,
+)
 from gearsweep.records import StochasticRecord
 from gearsweep.store import LineData
+from gearsweep.store.read import MapData
 
 #: motion code of rows not computed yet (partial stores), for the intervals table only
 PENDING = -1
@@ -65,7 +73,7 @@ def interval_table(lines: list[LineData]) -> Table:
             lo, hi = (finite.min(), finite.max()) if finite.size else (np.nan, np.nan)
             rows.append(
                 [
-                    line.name,
+                    line.label,
                     f"{run['start']:.6g}",
                     f"{run['stop']:.6g}",
                     _label(run["motion"], run["period"]),
@@ -168,13 +176,104 @@ def critical_values_table(sto: StochasticRecord) -> Table:
     )
 
 
-def store_tables(lines: list[LineData], sto: StochasticRecord | None) -> list[Table]:
+def _values_text(values: np.ndarray, limit: int = 12) -> str:
+    shown = ", ".join(f"{v:.6g}" for v in values[:limit])
+    return shown + (f", … ({values.size - limit} more)" if values.size > limit else "")
+
+
+def indicator_table(lines: list[LineData]) -> Table:
+    """Per line: how often the two chaos indicators agree (the motion class, from the LLE and
+    the period, vs the 0–1 test's K > 0.5), and where they disagree."""
+    from gearsweep.analysis.zero_one import zero_one_verdict
+
+    header = ["line", "points", "agree", "agree %", "chaotic, K <= 0.5", "not chaotic, K > 0.5"]
+    rows = []
+    for line in lines:
+        ok = line.done & (line.status == 0) & np.isfinite(line.zero_one)
+        by_class = is_chaotic(line.motion)
+        by_k = zero_one_verdict(line.zero_one)
+        o = line.order
+        ok_o, cls_o, k_o, v_o = ok[o], by_class[o], by_k[o], line.values[o]
+        agree = int(np.count_nonzero(ok_o & (cls_o == k_o)))
+        n = int(np.count_nonzero(ok_o))
+        rows.append(
+            [
+                line.label,
+                str(n),
+                str(agree),
+                num(100.0 * agree / n if n else np.nan, ".1f"),
+                _values_text(v_o[ok_o & cls_o & ~k_o]),
+                _values_text(v_o[ok_o & ~cls_o & k_o]),
+            ]
+        )
+    return Table(
+        "indicators",
+        "Chaos indicators: motion class (no period, LLE > tolerance) vs the 0–1 test (K > 0.5)",
+        header,
+        rows,
+    )
+
+
+def _spans_text(values: np.ndarray, mask: np.ndarray) -> str:
+    """'a–b; c–d': the first and last value of each run of ``mask`` along sorted values."""
+    o = np.argsort(values, kind="stable")
+    v, m = values[o], np.asarray(mask, bool)[o]
+    runs, start = [], None
+    for i, flag in enumerate(m):
+        if flag and start is None:
+            start = i
+        if start is not None and (not flag or i == m.size - 1):
+            stop = i if flag else i - 1
+            runs.append(f"{v[start]:.4g}–{v[stop]:.4g}")
+            start = None
+    return "; ".join(runs) or "none"
+
+
+def map_table(maps: list[MapData]) -> Table:
+    """Per map row: the cells of each kind and the chaotic ranges of the swept parameter."""
+    header = [
+        "map",
+        "row value",
+        "periodic",
+        "quasi-periodic",
+        "chaotic",
+        "failed",
+        "chaotic ranges",
+    ]
+    rows = []
+    for m in maps:
+        for i, r in enumerate(m.row_values):
+            line = m.row(i)
+            done = line.done
+            counts = [
+                int(np.count_nonzero(done & (line.motion == code)))
+                for code in (PERIODIC, QUASI_PERIODIC, CHAOTIC)
+            ]
+            rows.append(
+                [
+                    m.name,
+                    f"{m.row_parameter} = {r:.6g}",
+                    *map(str, counts),
+                    str(int(np.count_nonzero(line.failed))),
+                    _spans_text(line.values, line.chaotic),
+                ]
+            )
+    return Table("map", "Two-parameter map: motion per row", header, rows)
+
+
+def store_tables(
+    lines: list[LineData], sto: StochasticRecord | None, maps: list[MapData] | None = None
+) -> list[Table]:
     """Every table that fits a store, in display order."""
     tables = []
     if sto is not None:
         tables += [stochastic_table(sto), critical_variance_table(sto), critical_values_table(sto)]
     if lines:
         tables.append(interval_table(lines))
+        if any(line.zero_one_test for line in lines):
+            tables.append(indicator_table([ln for ln in lines if ln.zero_one_test]))
+    if maps:
+        tables.append(map_table(maps))
     return tables
 
 

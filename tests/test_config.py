@@ -34,6 +34,7 @@ from gearsweep.config import (
     study_file_reference,
 )
 from gearsweep.config import docs as config_docs
+from gearsweep.config.analysis import Spectrum
 
 MINIMAL = """\
 study: tiny
@@ -216,7 +217,10 @@ def test_python_defaults_are_the_resolved_defaults(tmp_path):
     study = load_study(write(tmp_path, MINIMAL))
     assert study.solver == Solver()
     assert study.run == Run()
-    assert study.analysis == Analysis(poincare=Poincare(observables=("mesh_displacement",)))
+    assert study.analysis == Analysis(
+        poincare=Poincare(observables=("mesh_displacement",)),
+        spectrum=Spectrum(observables=("mesh_displacement",)),
+    )
     sto = load_study(write(tmp_path, minimal_with("stochastic: {mean: [0.9], variance: [0]}\n")))
     assert sto.stochastic.critical_variance == CriticalVariance()
     assert sto.stochastic.quadrature == Quadrature()

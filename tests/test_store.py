@@ -207,7 +207,7 @@ def test_rows_round_trip_and_pending_rows(tmp_path):
     assert np.all(np.isnan(line.poincare[2, 2:]))  # padded to max_points
     assert line.status_message[4].startswith("failed é") and len(line.status_message[4]) < 256
     assert np.isnan(line.lle[0]) and line.lle[2] == -0.02 and np.isnan(line.lle[4])
-    np.testing.assert_array_equal(w.final_state("forward", 2), [2.0, -2.0])
+    np.testing.assert_array_equal(w.final_state("sweep/forward", 2), [2.0, -2.0])
     path = w.finish({"jobs_used": 2})
     assert path.exists() and not partial_path(path).exists()
     with open_store(path) as r:
@@ -440,7 +440,7 @@ def test_lock_refuses_a_second_holder_and_dies_with_its_process(tmp_path):
 # ------------------------------------------------------------------------------ schema
 
 
-@pytest.mark.parametrize("version, needs", [(1, "reads schema 2 only"), (99, "newer gearsweep")])
+@pytest.mark.parametrize("version, needs", [(1, "reads schema 3 only"), (99, "newer gearsweep")])
 def test_other_schema_versions_are_refused_with_what_to_do(tmp_path, version, needs):
     path = _new_store(tmp_path).finish({})
     import h5py  # the test may: only gearsweep's own modules keep h5py to the store package

@@ -1,5 +1,5 @@
 """``analysis:``: what is computed at each point (Poincaré samples, Lyapunov exponents, RMS)
-and how a point is classified.
+and how a point is classified; spectra and the 0–1 test.
 
 ``analysis.classify.lle_zero_tolerance`` is the one definition of chaos in gearsweep: a point
 is chaotic when no period is found and its largest Lyapunov exponent exceeds it. The
@@ -78,6 +78,46 @@ class Classify:
     )
 
 
+SPECTRUM_WINDOWS = ("hann", "rectangular", "blackman", "flattop")
+
+
+@section
+class Spectrum:
+    """Amplitude spectra (FFT over whole forcing periods, windowed), dominant frequencies and
+    peak-to-peak values of observables: for every ``points:`` entry, and for every sweep point
+    with ``sweep: true``."""
+
+    observables: tuple[str, ...] = key(
+        Derived(lambda scope: [scope.model().observables[0]], "the model's first observable"),
+        Observables(),
+        "observables whose spectrum is computed",
+    )
+    window: str = key(
+        "hann",
+        Choice(SPECTRUM_WINDOWS),
+        "FFT window (amplitudes corrected by its coherent gain: a tone on a bin reads its "
+        "amplitude)",
+    )
+    max_harmonic: float = key(
+        4.0,
+        Float(0.0, 64.0, exclusive_min=True),
+        "highest frequency kept, in multiples of the forcing (mesh) frequency",
+    )
+    periods: int = key(
+        64,
+        Int(4, limit=100_000),
+        "forcing periods analysed (the first ones after the transient): the resolution is "
+        "1/periods of the forcing frequency",
+    )
+    peaks: int = key(3, Int(1, limit=20), "dominant frequencies stored per observable")
+    sweep: bool = key(
+        False,
+        Bool(),
+        "also at every sweep (and map) point: the spectra over the parameter, the response "
+        "waterfall",
+    )
+
+
 @section
 class Analysis:
     """What is computed at each point."""
@@ -86,3 +126,13 @@ class Analysis:
     lyapunov: Lyapunov = key(None, Section(Lyapunov), "Lyapunov exponents")
     rms: bool = key(True, Bool(), "RMS of each observable over the analysed periods")
     classify: Classify = key(None, Section(Classify), "classification of each point")
+    spectrum: Spectrum = key(
+        None, Section(Spectrum), "amplitude spectra, dominant frequencies, peak-to-peak values"
+    )
+    zero_one: bool = key(
+        False,
+        Bool(),
+        "the 0–1 test for chaos (Gottwald & Melbourne 2009, median K over 100 random c) on the "
+        "Poincaré samples of the first Poincaré observable, at every point: a second chaos "
+        "indicator stored beside the LLE (K near 0 regular, near 1 chaotic)",
+    )

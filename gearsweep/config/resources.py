@@ -9,9 +9,11 @@ written to the store, which is what :func:`estimate_bytes` gives the runner to c
 space with.
 
 ``sweep``
-    lines (1; 2 for ``direction: both``) × points × (Poincaré samples × observables +
-    exponents + RMS per observable + final state + 8 per-point scalars), where the Poincaré
-    samples per point are min(``max_points``, ``periods``).
+    lines (1; 2 for ``direction: both``; times the cases; times the rows of a map) × points
+    × (Poincaré samples × observables + exponents + RMS per observable + final state + 8
+    per-point scalars + the spectra: spectrum observables × (orders + 2 × peaks + 1) with
+    ``analysis.spectrum.sweep``), where the Poincaré samples per point are
+    min(``max_points``, ``periods``).
 ``monte_carlo``
     means × variances × samples × 3 (drawn value, LLE, status), when the method includes
     Monte Carlo.
@@ -81,6 +83,7 @@ class Counts:
 
     lines: int
     sweep_points: int
+    spectral_numbers: int
     poincare_samples: int
     observables: int
     exponents: int
@@ -100,6 +103,7 @@ class Counts:
 def _terms(c: Counts) -> dict[str, int]:
     """Bytes of each term (see the module docstring)."""
     record = c.poincare_samples * c.observables + c.exponents + c.observables + c.dim
+    record += c.spectral_numbers
     terms = {
         "sweep": c.lines * c.sweep_points * (record + POINT_SCALARS),
         "monte_carlo": c.means * c.variances * c.draws * MC_NUMBERS if c.monte_carlo else 0,
@@ -121,9 +125,15 @@ def _counts(study: Study) -> Counts:
     quadrature = sto is not None and sto.method in ("quadrature", "both")
     verification = sto.quadrature.verification if quadrature else None
     curve = sto.critical_variance.means if sto is not None else None
+    spec = study.analysis.spectrum
+    spectral = 0
+    if spec.sweep:
+        n_freq = int(math.floor(spec.max_harmonic * spec.periods + 1e-9)) + 1
+        spectral = len(spec.observables) * (n_freq + 2 * spec.peaks + 1)
     return Counts(
-        lines=len(sweep.lines) if sweep is not None else 0,
+        lines=len(sweep.lines) * len(sweep.case_list) * sweep.n_rows if sweep is not None else 0,
         sweep_points=len(sweep.values) if sweep is not None else 0,
+        spectral_numbers=spectral,
         poincare_samples=min(study.analysis.poincare.max_points, periods),
         observables=len(study.analysis.poincare.observables),
         exponents=study.analysis.lyapunov.exponents,
@@ -235,7 +245,7 @@ def _factors(study: Study) -> dict[str, list[_Factor]]:
 
 def _describe(term: str, c: Counts) -> str:
     """What a term holds, with its numbers."""
-    extra = c.exponents + c.observables + c.dim + POINT_SCALARS
+    extra = c.exponents + c.observables + c.dim + POINT_SCALARS + c.spectral_numbers
     texts = {
         "sweep": f"the sweep's results ({c.lines} line(s) × {c.sweep_points} points × "
         f"({c.poincare_samples} Poincaré samples × {c.observables} observable(s) + {extra} "

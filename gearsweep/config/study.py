@@ -37,6 +37,9 @@ from gearsweep.models import get_model
 STUDY_NAME_LENGTH = 100
 #: sweep values at which the step-size rule is checked, at most
 STEP_CHECK_VALUES = 2001
+#: rows and columns of a map at which the step-size rule is checked, at most
+MAP_CHECK_ROWS = 101
+MAP_CHECK_COLUMNS = 101
 _STUDY_NAME = re.compile(rf"[A-Za-z0-9_-][A-Za-z0-9_.-]{{0,{STUDY_NAME_LENGTH - 1}}}")
 
 
@@ -113,9 +116,20 @@ class Study:
             name = self.sweep.parameter
             swept = name == "solver.steps_per_period"
             where = ("sweep", "values") if swept else ("solver", "steps_per_period")
-            for v in self.sweep_sample():
-                params, solver = self.point_settings(name, v, resolve_steps=False)
-                cases.append((params, solver, where, f" at {name} = {float(v):g}"))
+            sweep_map = self.sweep.map
+            rows = [None] if sweep_map is None else _sample(sweep_map.values, MAP_CHECK_ROWS)
+            limit = STEP_CHECK_VALUES if sweep_map is None else MAP_CHECK_COLUMNS
+            for case in self.sweep.case_list:
+                for r in rows:
+                    for v in self.sweep_sample(limit):
+                        given = {} if case is None else dict(case.overrides)
+                        at = "" if case is None else f" in case {case.name!r}"
+                        if r is not None:
+                            given[sweep_map.parameter] = r
+                            at += f" at {sweep_map.parameter} = {float(r):g}"
+                        given[name] = v
+                        params, solver = self.settings_at(given, resolve_steps=False)
+                        cases.append((params, solver, where, f"{at} at {name} = {float(v):g}"))
         for i, entry in enumerate(self.points or ()):
             cases.append(
                 (
@@ -147,15 +161,7 @@ class Study:
         spaced values between (without building a huge grid); empty without a sweep."""
         if self.sweep is None:
             return np.empty(0)
-        grid = self.sweep.values
-        if len(grid) > limit and grid.explicit is None:
-            return np.linspace(float(grid.start), float(grid.stop), limit)
-        values = grid.values()
-        return (
-            values
-            if len(values) <= limit
-            else values[np.linspace(0, len(values) - 1, limit).astype(int)]
-        )
+        return _sample(self.sweep.values, limit)
 
     def solver_for(self, params: dict[str, Any], solver: Solver | None = None) -> Solver:
         """The solver settings of one parameter set, ``auto`` steps made a number."""
@@ -180,15 +186,21 @@ class Study:
             solver settings, with ``steps_per_period: auto`` resolved for these parameters
             (unless ``resolve_steps`` is False).
         """
+        return self.settings_at({} if parameter is None else {parameter: value}, resolve_steps)
+
+    def settings_at(
+        self, assignments: dict[str, Any], resolve_steps: bool = True
+    ) -> tuple[dict[str, Any], Solver]:
+        """Model parameters and solver settings with several values set at once (a case's
+        overrides, a map row's value, a swept value), as :meth:`point_settings` does for
+        one: ``solver.<key>`` names set solver counts, other names model parameters."""
         params = self.model.params.as_dict()
         solver = self.solver
-        if parameter is not None:
-            if parameter.startswith("solver."):
-                solver = dataclasses.replace(
-                    solver, **{parameter.removeprefix("solver."): int(value)}
-                )
+        for name, value in assignments.items():
+            if name.startswith("solver."):
+                solver = dataclasses.replace(solver, **{name.removeprefix("solver."): int(value)})
             else:
-                params[parameter] = float(value)
+                params[name] = value if not isinstance(value, int | float) else float(value)
         if resolve_steps:
             solver = self.solver_for(params, solver)
         return params, solver
@@ -196,6 +208,16 @@ class Study:
     def with_points_overrides(self, overrides: Params) -> dict[str, Any]:
         """The model parameters with one ``points:`` entry applied, as a fresh plain dict."""
         return {**self.model.params.as_dict(), **overrides.as_dict()}
+
+
+def _sample(grid, limit: int) -> np.ndarray:
+    """The grid's values, or for more than ``limit`` both ends and evenly spaced values."""
+    if len(grid) > limit and grid.explicit is None:
+        return np.linspace(float(grid.start), float(grid.stop), limit)
+    values = grid.values()
+    if len(values) <= limit:
+        return values
+    return values[np.linspace(0, len(values) - 1, limit).astype(int)]
 
 
 TOP_KEYS = tuple(name for name, _ in key_specs(Study))

@@ -35,7 +35,27 @@ KINDS: dict[str, Callable[[StoreReader, Path, str], list[Path]]] = {
     "lle_histograms": lle_histograms.render,
 }
 
-__all__ = ["FORMATS", "KINDS", "chaotic_spans", "default_out_dir", "render", "resolve_kinds"]
+__all__ = [
+    "FORMATS",
+    "KINDS",
+    "chaotic_spans",
+    "default_out_dir",
+    "kind_summaries",
+    "render",
+    "resolve_kinds",
+]
+
+
+def kind_summaries() -> dict[str, str]:
+    """{kind: the first sentence of its module's docstring} (``gearsweep plot --kind list``)."""
+    import sys
+
+    out = {}
+    for name, func in KINDS.items():
+        doc = (sys.modules[func.__module__].__doc__ or "").strip()
+        first = doc.split("\n\n", 1)[0].replace("\n", " ")
+        out[name] = first.split(": ", 1)[-1] if first.startswith("``") else first
+    return out
 
 
 def resolve_kinds(kinds: str | Iterable[str] | None) -> list[str]:

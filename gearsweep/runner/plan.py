@@ -8,15 +8,18 @@ from __future__ import annotations
 
 import json
 import os
+from dataclasses import dataclass
 
 import numpy as np
 
 from gearsweep import __version__
+from gearsweep.analysis.signals import spectrum_orders
 from gearsweep.config import Study, dump_study
+from gearsweep.config.sweep import Case
 from gearsweep.models import Model
 from gearsweep.runner.tasks import history_length
 from gearsweep.store import GroupInit, library_versions, utc_now
-from gearsweep.store.layout import KEPT_POINT, SCHEMA_VERSION, SWEEP_LINE
+from gearsweep.store.layout import KEPT_POINT, MAP, SCHEMA_VERSION, SWEEP_LINE
 
 #: rough cost of one RK4 step with one tangent vector (ns), for choosing the worker count only
 STEP_COST_NS = 40.0
@@ -24,22 +27,82 @@ STEP_COST_NS = 40.0
 WORKER_START_S = 1.0
 
 
-def sweep_lines(study: Study) -> dict[str, np.ndarray]:
-    """{line name: values in sweep order}; ``direction: both`` gives a forward (ascending) and
-    a backward (descending) line; a study without sweep has none."""
-    if study.sweep is None:
-        return {}
-    values = study.sweep.values.values()
-    direction = study.sweep.direction
-    if direction == "independent":
-        return {"independent": values}
+@dataclass(frozen=True)
+class LinePlan:
+    """One group of sweep rows: a sweep line, or a map's lines of one direction.
+
+    Attributes
+    ----------
+    group : store path, ``sweep/<direction>``, ``sweep/<case>/<direction>``, ``map/…``
+    direction : independent, forward or backward
+    case : the case (``sweep.cases``) or None; ``case_index`` its position
+    values : (n_col,) swept values in sweep order (ascending forward, descending backward)
+    rows : (n_row,) the map's row values, or None for a sweep line
+
+    Rows of the store are flat: ``r = i · n_col + j`` for map row i and column j.
+    """
+
+    group: str
+    direction: str
+    case: Case | None
+    case_index: int
+    values: np.ndarray
+    rows: np.ndarray | None = None
+
+    @property
+    def n_rows(self) -> int:
+        return 1 if self.rows is None else len(self.rows)
+
+    @property
+    def n(self) -> int:
+        """Points of the group (rows × columns)."""
+        return self.n_rows * len(self.values)
+
+    @property
+    def continuation(self) -> bool:
+        return self.direction != "independent"
+
+    def chains(self) -> list[np.ndarray]:
+        """Flat row indices in run order: one continuation line per map row (each along the
+        swept values), or all points at once for independent points."""
+        n_col = len(self.values)
+        if not self.continuation:
+            return [np.arange(self.n)]
+        return [i * n_col + np.arange(n_col) for i in range(self.n_rows)]
+
+    def assignments(self, study: Study, flat: int) -> tuple[tuple[str, float | None], ...]:
+        """The parameter values of flat row ``flat``: the case's overrides, the map row's
+        value, the swept value (later ones win; they never overlap)."""
+        out: list[tuple[str, float | None]] = []
+        if self.case is not None:
+            out.extend(self.case.overrides.items())
+        i, j = divmod(int(flat), len(self.values))
+        if self.rows is not None:
+            out.append((study.sweep.map.parameter, float(self.rows[i])))
+        out.append((study.sweep.parameter, float(self.values[j])))
+        return tuple(out)
+
+
+def sweep_lines(study: Study) -> list[LinePlan]:
+    """The row groups of the study's sweep: per case (or once without cases), per direction
+    (``both`` gives a forward, ascending, and a backward, descending line); a map when
+    ``sweep.map`` is set. A study without sweep has none."""
+    sweep = study.sweep
+    if sweep is None:
+        return []
+    values = sweep.values.values()
+    rows = None if sweep.map is None else sweep.map.values.values()
+    top = "sweep" if rows is None else "map"
     up = np.sort(values)
-    lines = {}
-    if direction in ("forward", "both"):
-        lines["forward"] = up
-    if direction in ("backward", "both"):
-        lines["backward"] = up[::-1].copy()
-    return lines
+    by_direction = {"independent": values, "forward": up, "backward": up[::-1].copy()}
+    out = []
+    for k, case in enumerate(sweep.case_list):
+        prefix = f"{top}/" if case is None else f"{top}/{case.name}/"
+        for direction in sweep.lines:
+            out.append(
+                LinePlan(prefix + direction, direction, case, k, by_direction[direction], rows)
+            )
+    return out
 
 
 def parameter_labels(model: Model, parameter: str) -> tuple[str, str]:
@@ -63,8 +126,34 @@ def _units(study: Study, model: Model, parameter_unit: str = "-") -> dict[str, s
     }
 
 
-def line_groups(study: Study, model: Model, lines: dict[str, np.ndarray]) -> list[GroupInit]:
-    """The store groups ``/sweep/<line>`` of the study's sweep lines."""
+def _spectral_attrs(study: Study, model: Model) -> dict:
+    spec = study.analysis.spectrum
+    index = [model.observables.index(o) for o in spec.observables]
+    return {
+        "spectral_symbols": [model.observable_labels[i] for i in index],
+        "spectral_units": [model.observable_units[i] for i in index],
+        "spectrum_window": spec.window,
+        "spectrum_periods": spec.periods,
+    }
+
+
+def _spectral_static(study: Study, spectra: bool) -> tuple[dict, dict]:
+    """(sizes, static contents) of the spectral coordinates; no spectrum observables when
+    the group gets no spectra."""
+    spec = study.analysis.spectrum
+    orders = spectrum_orders(spec.periods, spec.max_harmonic)
+    names = list(spec.observables) if spectra else []
+    sizes = {"spectral": len(names), "frequency": len(orders), "peak": spec.peaks}
+    static = {
+        "spectral": [o.encode() for o in names],
+        "frequency": orders,
+        "peak": np.arange(1, spec.peaks + 1),
+    }
+    return sizes, static
+
+
+def line_groups(study: Study, model: Model, lines: list[LinePlan]) -> list[GroupInit]:
+    """The store groups of the study's sweep lines and maps (``/sweep/…``, ``/map/…``)."""
     if not lines:
         return []
     obs = list(study.analysis.poincare.observables)
@@ -72,36 +161,59 @@ def line_groups(study: Study, model: Model, lines: dict[str, np.ndarray]) -> lis
     samples = min(study.analysis.poincare.max_points, study.solver.periods)
     symbol, unit = parameter_labels(model, study.sweep.parameter)
     units = _units(study, model, unit)
+    spectra = study.analysis.spectrum.sweep
+    spec_sizes, spec_static = _spectral_static(study, spectra)
+    spectral = _spectral_attrs(study, model)
+    units["spectral_units"] = ", ".join(spectral["spectral_units"]) if spectra else "-"
     groups = []
-    for name, values in lines.items():
+    for line in lines:
         attrs = {
             "parameter": study.sweep.parameter,
             "parameter_symbol": symbol,
             "parameter_unit": unit,
-            "direction": name,
+            "direction": line.direction,
+            "case": "" if line.case is None else line.case.name,
+            "case_index": line.case_index,
+            "case_overrides": {} if line.case is None else line.case.overrides.as_dict(),
             "observable_symbols": [
                 model.observable_labels[model.observables.index(o)] for o in obs
             ],
             "observable_units": [model.observable_units[model.observables.index(o)] for o in obs],
+            **(spectral if spectra else {}),
+            "zero_one_test": study.analysis.zero_one,
             "state_units": model.state_unit_list(),
             "time_unit": units["time_unit"],
             "lle_unit": units["lle_unit"],
         }
         sizes = {
-            "values": len(values),
+            "values": len(line.values),
             "sample": samples,
             "observable": len(obs),
             "exponent": k,
             "state": model.dim,
+            **spec_sizes,
         }
         static = {
-            "values": values,
+            "values": line.values,
             "sample": np.arange(samples),
             "observable": [o.encode() for o in obs],
             "exponent": np.arange(1, k + 1),
             "state": [s.encode() for s in model.state_names],
+            **spec_static,
         }
-        groups.append(GroupInit(SWEEP_LINE, f"sweep/{name}", sizes, units, attrs, static))
+        spec, group_units = SWEEP_LINE, units
+        if line.rows is not None:
+            spec = MAP
+            rsym, runit = parameter_labels(model, study.sweep.map.parameter)
+            attrs.update(
+                row_parameter=study.sweep.map.parameter,
+                row_parameter_symbol=rsym,
+                row_parameter_unit=runit,
+            )
+            sizes["row_values"] = len(line.rows)
+            static["row_values"] = line.rows
+            group_units = {**units, "row_parameter_unit": runit}
+        groups.append(GroupInit(spec, line.group, sizes, group_units, attrs, static))
     return groups
 
 
@@ -120,10 +232,24 @@ def point_groups(study: Study, model: Model) -> list[GroupInit]:
             "lle_unit": units["lle_unit"],
             "state_units": model.state_unit_list(),
         }
-        sizes = {"history": n_hist, "component": model.dim}
+        attrs.update(_spectral_attrs(study, model))
+        attrs["observable_symbols"] = list(model.observable_labels)
+        attrs["observable_units"] = list(model.observable_units)
+        spec_sizes, spec_static = _spectral_static(study, True)
+        sizes = {"history": n_hist, "component": model.dim, **spec_sizes}
         sizes["exponent"] = study.analysis.lyapunov.exponents
-        static = {"component": [s.encode() for s in model.state_names]}
-        groups.append(GroupInit(KEPT_POINT, f"points/{i}", sizes, units, attrs, static))
+        sizes["observable"] = len(model.observables)
+        static = {
+            "component": [s.encode() for s in model.state_names],
+            "observable": [o.encode() for o in model.observables],
+            **spec_static,
+        }
+        point_units = {
+            **units,
+            "all_observable_units": ", ".join(model.observable_units),
+            "spectral_units": ", ".join(attrs["spectral_units"]),
+        }
+        groups.append(GroupInit(KEPT_POINT, f"points/{i}", sizes, point_units, attrs, static))
     return groups
 
 
@@ -161,7 +287,7 @@ def default_jobs() -> int:
 
 def kernel_calls_estimate(study: Study) -> int:
     """Points a study integrates (sweep, kept points, a rough count for the stochastic part)."""
-    n = sum(len(v) for v in sweep_lines(study).values()) + len(study.points or ())
+    n = sum(line.n for line in sweep_lines(study)) + len(study.points or ())
     sto = study.stochastic
     if sto is not None:
         cells = len(sto.mean) * len(sto.variance)

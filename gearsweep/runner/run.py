@@ -110,8 +110,11 @@ def _progress_of(partial: Path) -> str:
     try:
         with open_store(partial) as r:
             lines = r.lines()
+            maps = r.maps()
         done = sum(int(line.done.sum()) for line in lines)
         total = sum(line.n for line in lines)
+        done += sum(int(m.done.sum()) for m in maps)
+        total += sum(int(m.done.size) for m in maps)
         return f" ({done} of {total} sweep points done)" if total else ""
     except StoreError:
         return ""
@@ -170,6 +173,7 @@ def count_failed(store: Path) -> int:
     """Failed sweep points, kept points and Monte Carlo draws of a store."""
     with open_store(store) as r:
         n = sum(int(line.failed.sum()) for line in r.lines())
+        n += sum(int((m.done & (m.status != 0)).sum()) for m in r.maps())
         n += sum(1 for p in r.points() if p.done and p.status != 0)
         sto = r.stochastic()
     if sto is not None and sto.monte_carlo is not None:
@@ -297,7 +301,7 @@ def _run_locked(
     groups = line_groups(study, model, lines) + point_groups(study, model)
     writer, resumed, note = _open_writer(study, out, resume, overwrite, header, groups)
     t0 = time.perf_counter()
-    n_points = sum(len(v) for v in lines.values()) + len(study.points or ())
+    n_points = sum(line.n for line in lines) + len(study.points or ())
     bar = None
     try:
         with interrupt.catch_signals():

@@ -19,6 +19,7 @@ import numpy as np
 
 from gearsweep.config import Study
 from gearsweep.records import HistoryRecord
+from gearsweep.runner.plan import LinePlan
 from gearsweep.runner.tasks import KeptHistory, SegmentResult, SweepSegment
 from gearsweep.store import StoreWriter
 
@@ -29,12 +30,12 @@ MAX_CHUNK = 64
 
 
 class SweepDriver:
-    """Tasks of the sweep lines and kept points still to do, and what to do with results.
+    """Tasks of the sweep lines, maps and kept points still to do, and what to do with results.
 
     Parameters
     ----------
     study : the resolved study
-    lines : {line name: values in sweep order}
+    lines : the row groups (:func:`gearsweep.runner.plan.sweep_lines`)
     writer : the store being written
     jobs : worker processes (chunks are sized so that every worker gets several)
     progress : called with the number of points each result brings
@@ -43,68 +44,75 @@ class SweepDriver:
     def __init__(
         self,
         study: Study,
-        lines: dict[str, np.ndarray],
+        lines: list[LinePlan],
         writer: StoreWriter,
         jobs: int,
         progress: Callable[[int], None] | None = None,
     ) -> None:
         self.study = study
-        self.lines = lines
+        self.lines = {line.group: line for line in lines}
         self.writer = writer
         self.jobs = jobs
         self.progress = progress
         self.batch_size = study.run.batch_size
         self._last_checkpoint = time.perf_counter()
+        # chain (flat row indices in run order) of every continuation row, by group
+        self._chain_of: dict[str, dict[int, np.ndarray]] = {}
+        for line in lines:
+            if line.continuation:
+                self._chain_of[line.group] = {int(c[0]): c for c in line.chains()}
 
     def points_done(self) -> int:
-        done = sum(int(self.writer.done(name).sum()) for name in self.lines)
+        done = sum(int(self.writer.done(group).sum()) for group in self.lines)
         return done + sum(self.writer.history_done(i) for i in range(len(self.study.points or ())))
 
     def first_tasks(self) -> list:
-        """Every independent chunk, the first segment of each continuation line, every kept
-        point: all that is not done yet."""
+        """Every independent chunk, the first open segment of each continuation line (one
+        per map row), every kept point: all that is not done yet."""
         tasks: list = []
-        for name in self.lines:
-            todo = np.flatnonzero(~self.writer.done(name))
-            if todo.size == 0:
-                continue
-            if name == "independent":
-                size = self.batch_size or min(
-                    MAX_CHUNK, max(1, math.ceil(todo.size / (8 * self.jobs)))
-                )
-                for c in range(0, todo.size, size):
-                    idx = todo[c : c + size]
-                    tasks.append(self._segment(name, idx, continuation=False))
-            else:
-                first = int(todo[0])
-                tasks.append(self._next_segment(name, first, self._resume_state(name, first)))
+        for group, line in self.lines.items():
+            done = self.writer.done(group)
+            for chain in line.chains():
+                todo = chain[~done[chain]]
+                if todo.size == 0:
+                    continue
+                if not line.continuation:
+                    size = self.batch_size or min(
+                        MAX_CHUNK, max(1, math.ceil(todo.size / (8 * self.jobs)))
+                    )
+                    for c in range(0, todo.size, size):
+                        tasks.append(self._segment(line, todo[c : c + size], False))
+                else:
+                    pos = int(np.flatnonzero(~done[chain])[0])
+                    tasks.append(
+                        self._next_segment(line, chain, pos, self._resume_state(line, chain, pos))
+                    )
         for i, overrides in enumerate(self.study.points or ()):
             if not self.writer.history_done(i):
                 tasks.append(KeptHistory(self.study, i, overrides))
         return tasks
 
-    def _resume_state(self, line: str, first: int) -> np.ndarray | None:
-        """Start state of a continuation line resumed at row ``first``."""
-        if first == 0:
+    def _resume_state(self, line: LinePlan, chain: np.ndarray, pos: int) -> np.ndarray | None:
+        """Start state of a continuation line resumed at position ``pos`` of its chain."""
+        if pos == 0:
             return None
-        status = int(self.writer.row(line, "status", first - 1))
-        return self.writer.final_state(line, first - 1) if status == 0 else None
+        prev = int(chain[pos - 1])
+        status = int(self.writer.row(line.group, "status", prev))
+        return self.writer.final_state(line.group, prev) if status == 0 else None
 
-    def _segment(self, line: str, idx, continuation: bool, y_start=None) -> SweepSegment:
-        values = self.lines[line]
+    def _segment(self, line: LinePlan, idx, continuation: bool, y_start=None) -> SweepSegment:
         return SweepSegment(
             self.study,
-            line,
+            line.group,
             tuple(int(i) for i in idx),
-            tuple(float(values[i]) for i in idx),
+            tuple(line.assignments(self.study, int(i)) for i in idx),
             continuation,
             None if y_start is None else tuple(float(v) for v in y_start),
         )
 
-    def _next_segment(self, line: str, start: int, y_start) -> SweepSegment:
+    def _next_segment(self, line: LinePlan, chain: np.ndarray, pos: int, y_start) -> SweepSegment:
         size = self.batch_size or LINE_SEGMENT
-        idx = range(start, min(start + size, len(self.lines[line])))
-        return self._segment(line, idx, continuation=True, y_start=y_start)
+        return self._segment(line, chain[pos : pos + size], True, y_start)
 
     def on_result(self, task, result) -> list:
         """Write a result; return the next segment of its continuation line, if any."""
@@ -118,11 +126,17 @@ class SweepDriver:
 
     def _write_segment(self, task: SweepSegment, result: SegmentResult) -> list:
         for i, record in zip(result.indices, result.records, strict=True):
-            self.writer.write_point(result.line, i, record)
+            self.writer.write_row(result.group, i, record)
         self._tick(len(result.indices))
-        nxt = result.indices[-1] + 1
-        if task.continuation and nxt < len(self.lines[result.line]):
-            return [self._next_segment(result.line, nxt, result.last_state())]
+        if not task.continuation:
+            return []
+        line = self.lines[result.group]
+        n_col = len(line.values)
+        last = result.indices[-1]
+        chain = self._chain_of[result.group][(last // n_col) * n_col]
+        pos = int(np.flatnonzero(chain == last)[0]) + 1
+        if pos < chain.size:
+            return [self._next_segment(line, chain, pos, result.last_state())]
         return []
 
     def _tick(self, n: int) -> None:

@@ -21,6 +21,7 @@ import numpy as np
 
 import gearsweep.runner.interrupt as interrupt
 from gearsweep.analysis.classify import classify, is_chaotic
+from gearsweep.analysis.signals import ZERO_ONE_SAMPLES, spectral_summary, zero_one_k
 from gearsweep.config import Params, Solver, Study
 from gearsweep.models import Model, get_model
 from gearsweep.records import HistoryRecord, PointRecord
@@ -32,8 +33,13 @@ HISTORY_SAMPLES = 50_000
 
 
 def history_stride(solver: Solver) -> int:
-    """Integration steps between two kept samples of a time history."""
-    return max(1, math.ceil(solver.periods * solver.steps_per_period / HISTORY_SAMPLES))
+    """Integration steps between two kept samples of a time history: the smallest divisor of
+    ``steps_per_period`` that keeps the history within :data:`HISTORY_SAMPLES` (a whole
+    number of samples per period: the Poincaré instants are samples, and a spectrum over
+    whole periods puts the forcing harmonics on bins)."""
+    n = solver.steps_per_period
+    least = max(1, math.ceil(solver.periods * n / HISTORY_SAMPLES))
+    return next((d for d in range(least, n + 1) if n % d == 0), least)
 
 
 def history_length(solver: Solver) -> int:
@@ -66,15 +72,20 @@ def compute_point(
     solver: Solver,
     y0: np.ndarray | None,
     history: bool = False,
+    spectra: bool = False,
 ) -> tuple[PointRecord, np.ndarray | None, np.ndarray | None]:
-    """Integrate and classify one point; never raises for a numerical failure.
+    """Integrate and classify one point, with the analyses the study asks for (spectra, the
+    0–1 test); never raises for a numerical failure.
 
     Parameters
     ----------
     params : the model parameters (plain dict, defaults filled)
     solver : the solver settings of this point
     y0 : (dim,) start state, or None for ``solver.initial_state`` / the model's default
-    history : also return the time history (t (T,), state (T, dim))
+    history : also return the time history (t (T,), state (T, dim + n_observables): the
+        state components, then every observable of the model); its spectra are computed
+    spectra : compute the ``analysis.spectrum`` spectra of this point (a sweep point with
+        ``spectrum.sweep``) from the first analysed periods, every step
 
     Returns
     -------
@@ -90,7 +101,16 @@ def compute_point(
                 np.asarray(init, float) if init is not None else model.default_initial_state(params)
             )
         period = float(model.period(params))
-        stride = history_stride(solver) if history else 0
+        spec = analysis.spectrum
+        n_steps = solver.steps_per_period
+        if history:
+            stride, n_hist = history_stride(solver), None
+        elif spectra:
+            stride, n_hist = 1, spec.periods * n_steps
+        else:
+            stride, n_hist = 0, None
+        keep = analysis.poincare.max_points
+        wanted = max(keep, min(solver.periods, ZERO_ONE_SAMPLES)) if analysis.zero_one else keep
         res = integrate(
             model,
             model.pack(params),
@@ -102,24 +122,27 @@ def compute_point(
             periods=solver.periods,
             exponents=analysis.lyapunov.exponents,
             observables=obs_index,
-            max_poincare=analysis.poincare.max_points,
+            max_poincare=wanted,
             rms=analysis.rms,
             locate=solver.locate_switching,
             max_switches=solver.max_switches_per_step,
             history_stride=stride,
             method=analysis.lyapunov.method,
             separation=analysis.lyapunov.separation,
+            history_samples=n_hist,
+            history_observables=history or spectra,
         )
+        poincare = res.poincare[-keep:] if res.poincare.shape[0] > keep else res.poincare
         cl = analysis.classify
         lle = float(res.lyapunov[0]) if res.lyapunov.size else float("nan")
         motion, found = classify(
-            res.status, lle, res.poincare, cl.period_tolerance, cl.max_period, cl.lle_zero_tolerance
+            res.status, lle, poincare, cl.period_tolerance, cl.max_period, cl.lle_zero_tolerance
         )
         record = PointRecord(
             status=res.status,
             status_message="" if res.status == st.OK else res.message,
             lyapunov=res.lyapunov,
-            poincare=res.poincare,
+            poincare=poincare,
             rms=res.rms,
             final_state=res.final_state,
             n_events=res.n_events,
@@ -128,6 +151,23 @@ def compute_point(
             forcing_period=period,
             steps_per_period=solver.steps_per_period,
         )
+        if res.status == st.OK:
+            if analysis.zero_one:
+                record.zero_one = zero_one_k(res.poincare)
+            if (history or spectra) and res.history is not None:
+                spec_index = [model.dim + model.observables.index(o) for o in spec.observables]
+                summary = spectral_summary(
+                    res.history[:, spec_index],
+                    n_steps // stride,
+                    spec.periods,
+                    spec.window,
+                    spec.max_harmonic,
+                    spec.peaks,
+                )
+                record.spectrum = summary.spectrum
+                record.peak_to_peak = summary.peak_to_peak
+                record.dominant_order = summary.dominant_order
+                record.dominant_amplitude = summary.dominant_amplitude
         t = state = None
         if history:
             h = period / solver.steps_per_period
@@ -137,7 +177,8 @@ def compute_point(
     except Exception as exc:  # a bug or a bad value: record it, keep the study going
         last = traceback.format_exception_only(type(exc), exc)[-1].strip()
         record = _failed_record(model, study, st.EXCEPTION, last)
-        t, state = (np.empty(0), np.empty((0, model.dim))) if history else (None, None)
+        width = model.dim + len(model.observables)
+        t, state = (np.empty(0), np.empty((0, width))) if history else (None, None)
     record.compute_s = time.perf_counter() - t0
     return record, t, state
 
@@ -152,9 +193,9 @@ def execute(task):
 
 @dataclass
 class SegmentResult:
-    """Records of consecutive points of one sweep line."""
+    """Records of points of one row group (a sweep line or a map), flat row indices."""
 
-    line: str
+    group: str
     indices: tuple[int, ...]
     records: list[PointRecord]
 
@@ -167,35 +208,40 @@ class SegmentResult:
 
 @dataclass(frozen=True)
 class SweepSegment:
-    """Points of one sweep line. Independent points each start from the study's initial
+    """Points of one row group. Independent points each start from the study's initial
     state; a continuation segment starts from ``y_start`` (None: the initial state) and each
-    further point from the previous one's final state (seed 002)."""
+    further point from the previous one's final state (seed 002).
+
+    ``assignments`` gives per point the parameter values set on the study's (a case's
+    overrides, a map row's value, the swept value), see
+    :meth:`gearsweep.runner.plan.LinePlan.assignments`.
+    """
 
     study: Study
-    line: str
+    group: str
     indices: tuple[int, ...]
-    values: tuple[float, ...]
+    assignments: tuple[tuple[tuple[str, float | None], ...], ...]
     continuation: bool = False
     y_start: tuple[float, ...] | None = None
 
     def run(self) -> SegmentResult:
         model = get_model(self.study.model.name)
-        parameter = self.study.sweep.parameter
+        spectra = self.study.analysis.spectrum.sweep
         y0 = None if self.y_start is None else np.asarray(self.y_start, float)
         records = []
-        for value in self.values:
+        for assignment in self.assignments:
             interrupt.check()
-            params, solver = self.study.point_settings(parameter, value)
-            record, _, _ = compute_point(model, self.study, params, solver, y0)
+            params, solver = self.study.settings_at(dict(assignment))
+            record, _, _ = compute_point(model, self.study, params, solver, y0, spectra=spectra)
             records.append(record)
             if self.continuation:
                 y0 = record.final_state if record.ok else None
-        return SegmentResult(self.line, self.indices, records)
+        return SegmentResult(self.group, self.indices, records)
 
     def failed(self, message: str) -> SegmentResult:
         model = get_model(self.study.model.name)
-        rec = [_failed_record(model, self.study, st.WORKER_LOST, message) for _ in self.values]
-        return SegmentResult(self.line, self.indices, rec)
+        rec = [_failed_record(model, self.study, st.WORKER_LOST, message) for _ in self.indices]
+        return SegmentResult(self.group, self.indices, rec)
 
 
 @dataclass(frozen=True)
@@ -216,14 +262,20 @@ class KeptHistory:
         model = get_model(self.study.model.name)
         params = self._params()
         solver = self.study.solver_for(params)
-        record, t, state = compute_point(model, self.study, params, solver, None, True)
-        return HistoryRecord(self.index, params, record, t, state)
+        record, t, rows = compute_point(model, self.study, params, solver, None, True)
+        d = model.dim
+        return HistoryRecord(self.index, params, record, t, rows[:, :d], rows[:, d:])
 
     def failed(self, message: str) -> HistoryRecord:
         model = get_model(self.study.model.name)
         record = _failed_record(model, self.study, st.WORKER_LOST, message)
         return HistoryRecord(
-            self.index, self._params(), record, np.empty(0), np.empty((0, model.dim))
+            self.index,
+            self._params(),
+            record,
+            np.empty(0),
+            np.empty((0, model.dim)),
+            np.empty((0, len(model.observables))),
         )
 
 

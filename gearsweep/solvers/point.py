@@ -26,7 +26,7 @@ class PointResult:
     poincare : (n_samples, n_obs) stroboscopic samples of the selected observables
     rms : (n_obs,) RMS of the selected observables over the analysed periods
     n_events : switching events located
-    history : (n_hist, dim) recorded states, or None
+    history : (n_hist, dim) recorded states (n_hist, dim + n_obs with the observables), or None
     periods_done : forcing periods completed
     n_events_analysed : events located in the analysed periods (an event rate is this over
         ``periods * period``)
@@ -84,6 +84,8 @@ def integrate(
     history_stride: int = 0,
     method: str = "variational",
     separation: float = 1e-8,
+    history_samples: int | None = None,
+    history_observables: bool = False,
 ) -> PointResult:
     """Integrate one point of ``model`` with packed parameters ``p`` from state ``y0`` at τ = 0.
 
@@ -94,6 +96,10 @@ def integrate(
     ``method="two_trajectory"`` estimates the largest exponent from a second trajectory at
     distance ``separation``, renormalized every period (no variational equation; at most one
     exponent); ``"variational"`` (default) uses the tangent vectors.
+
+    ``history_stride`` > 0 records every that many steps of the analysed periods, at most
+    ``history_samples`` rows (default: all the periods give); ``history_observables`` adds
+    every model observable after the state components (``history`` (n, dim + n_obs)).
     """
     dim = model.dim
     pair = method == "two_trajectory"
@@ -113,7 +119,10 @@ def integrate(
         list(range(len(model.observables))) if observables is None else observables, np.int64
     )
     n_hist = (periods * steps_per_period) // history_stride if history_stride > 0 else 0
-    hist = np.empty((n_hist, dim))
+    if history_samples is not None:
+        n_hist = min(n_hist, int(history_samples))
+    width = dim + (len(model.observables) if history_observables else 0)
+    hist = np.empty((n_hist, width))
     out = kern.integrate_point(
         np.ascontiguousarray(y0, dtype=np.float64),
         V0,

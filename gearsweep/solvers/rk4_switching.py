@@ -619,7 +619,9 @@ def integrate_point(
     max_poincare : samples kept, from the last analysed periods
     want_rms : accumulate RMS of the selected observables over the analysed periods
     hist_stride : record the state every hist_stride steps of the analysed periods (0: none)
-    hist : (n_hist, dim) output buffer for the history
+    hist : (n_hist, dim) output buffer for the history, filled from the first analysed
+        period on until full; (n_hist, dim + n_observables): every observable of the model
+        after the state components (spectra)
     runaway_limit : |y_i| above this is a failure (status RUNAWAY)
     pair : also integrate the two-trajectory estimate of the largest exponent
     u0 : (dim,) unit vector, direction of the first separation of the second trajectory
@@ -884,6 +886,10 @@ def _periods(
                     if step_count % hist_stride == 0 and n_hist < hist.shape[0]:
                         for i in range(DIM):
                             hist[n_hist, i] = y[i]
+                        if hist.shape[1] > DIM:  # the observables too (spectra)
+                            observables(tau_base + (j + 1) * h, y, e3, p, obs)
+                            for i in range(hist.shape[1] - DIM):
+                                hist[n_hist, DIM + i] = obs[i]
                         n_hist += 1
         if status != OK:
             if status == SLIDING:

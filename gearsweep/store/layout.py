@@ -12,6 +12,7 @@ Groups
 ------
 ``ROOT``            root attributes of the file
 ``SWEEP_LINE``      ``/sweep/<line>``: one sweep line, one row per swept value
+``MAP``             ``/map/<line>``: a two-parameter map, rows × swept values
 ``KEPT_POINT``      ``/points/<i>``: one ``points:`` entry with its time history
 ``RUN``             ``/run``: bookkeeping of an interrupted and resumed run
 ``STOCHASTIC``      ``/stochastic``: the stochastic study (seed 000 §3)
@@ -19,13 +20,16 @@ Groups
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
 
 #: Store schema version. Version 2: layout as data, fixed-length status messages, per-line
-#: units and forcing periods, per-draw status of Monte Carlo, verified quadrature.
-SCHEMA_VERSION = 2
+#: units and forcing periods, per-draw status of Monte Carlo, verified quadrature. Version 3:
+#: spectra and the 0–1 test per point, cases (`/sweep/<case>/<direction>`), maps (`/map/…`),
+#: the observables of kept histories.
+SCHEMA_VERSION = 3
 
 NAN = math.nan
 
@@ -87,13 +91,15 @@ class AttrSpec:
 
 @dataclass(frozen=True)
 class GroupSpec:
-    """A group of the store: its path (``{line}``, ``{index}`` placeholders), datasets and
-    attributes."""
+    """A group of the store: its path (``{line}``, ``{index}`` placeholders), datasets,
+    attributes, and how many leading axes of its ``row`` datasets index rows."""
 
     path: str
     description: str
     datasets: tuple[DatasetSpec, ...]
     attrs: tuple[AttrSpec, ...] = field(default_factory=tuple)
+    #: leading axes that index rows (1: a sweep line, 2: a map; 0: written whole)
+    row_axes: int = 0
 
     def dataset(self, path: str) -> DatasetSpec:
         for spec in self.datasets:
@@ -162,15 +168,103 @@ _LINE_ATTRS = (
     AttrSpec("parameter_symbol", "str", "its symbol in figures (e.g. b)"),
     AttrSpec("parameter_unit", "str", "its unit ('-' for dimensionless)"),
     AttrSpec("direction", "str", "independent, forward or backward"),
+    AttrSpec("case", "str", "name of the line's case (`sweep.cases`; '' without cases)"),
+    AttrSpec("case_index", "int", "position of the case in `sweep.cases` (0 without cases)"),
+    AttrSpec("case_overrides", "json", "the case's parameter overrides ({} without cases)"),
     AttrSpec("observable_symbols", "json", "symbol of each observable (e.g. λ)"),
     AttrSpec("observable_units", "json", "unit of each observable"),
+    AttrSpec("spectral_symbols", "json", "symbol of each spectrum observable"),
+    AttrSpec("spectral_units", "json", "unit of each spectrum observable"),
+    AttrSpec("spectrum_window", "str", "FFT window of the spectra"),
+    AttrSpec("spectrum_periods", "int", "forcing periods each spectrum is taken over"),
+    AttrSpec("zero_one_test", "bool", "the 0–1 test was computed (`analysis.zero_one`)"),
     *_UNIT_ATTRS,
 )
 
+_ORDER_UNIT = "× forcing frequency"
+
+
+def _spectral_statics() -> tuple[DatasetSpec, ...]:
+    """Coordinates of the spectra: the spectrum observables, the order axis, peak ranks."""
+    return (
+        _i(
+            "spectral",
+            f"S{NAME_BYTES}",
+            ("spectral",),
+            "-",
+            "observables with spectra (`analysis.spectrum.observables`)",
+            role="static",
+            scale=True,
+        ),
+        _f(
+            "frequency",
+            ("frequency",),
+            _ORDER_UNIT,
+            "frequency axis of the spectra in multiples of the forcing (mesh) frequency: "
+            "0, 1/P, …, max_harmonic (P = spectrum_periods)",
+            role="static",
+            scale=True,
+        ),
+        _i(
+            "peak",
+            "i4",
+            ("peak",),
+            "-",
+            "rank of a spectral peak (1 = largest)",
+            role="static",
+            scale=True,
+        ),
+    )
+
+
+def _spectral_rows(lead: tuple[str, ...], prefix: str = "") -> tuple[DatasetSpec, ...]:
+    """The per-point analyses of spectra and the 0–1 test (``lead``: the row axes)."""
+    return (
+        _f(
+            "zero_one",
+            lead,
+            "-",
+            "K of the 0–1 test for chaos on the Poincaré samples of the first Poincaré "
+            "observable (near 0 regular, near 1 chaotic; NaN: not computed)",
+            prefix + "zero_one",
+        ),
+        _f(
+            "spectrum",
+            (*lead, "spectral", "frequency"),
+            "{spectral_units}",
+            "one-sided amplitude spectrum (window-corrected: a tone on a bin reads its "
+            "amplitude) over the first spectrum_periods analysed periods",
+            prefix + "spectrum",
+        ),
+        _f(
+            "peak_to_peak",
+            (*lead, "spectral"),
+            "{spectral_units}",
+            "max − min of each spectrum observable over the same periods",
+            prefix + "peak_to_peak",
+        ),
+        _f(
+            "dominant_order",
+            (*lead, "spectral", "peak"),
+            _ORDER_UNIT,
+            "orders of the largest spectral peaks (DC excluded), largest first; NaN-padded",
+            prefix + "dominant_order",
+        ),
+        _f(
+            "dominant_amplitude",
+            (*lead, "spectral", "peak"),
+            "{spectral_units}",
+            "amplitudes of those peaks",
+            prefix + "dominant_amplitude",
+        ),
+    )
+
+
 SWEEP_LINE = GroupSpec(
     "sweep/{line}",
-    "one sweep line; `<line>` is independent, forward or backward. Every dataset has one row "
-    "per swept value, in sweep order",
+    "one sweep line; `<line>` is independent, forward or backward, or `<case>/<direction>` "
+    "for a study with `sweep.cases`. Every dataset has one row per swept value, in sweep "
+    "order",
     (
         _f(
             "values",
@@ -304,6 +398,8 @@ SWEEP_LINE = GroupSpec(
             "steps_per_period",
         ),
         _f("compute_s", ("values",), "s", "wall time of the point in its worker", "compute_s"),
+        *_spectral_statics(),
+        *_spectral_rows(("values",)),
         _i(
             "done",
             "u1",
@@ -314,6 +410,40 @@ SWEEP_LINE = GroupSpec(
         ),
     ),
     _LINE_ATTRS,
+    row_axes=1,
+)
+
+
+def _map_dataset(d: DatasetSpec) -> DatasetSpec:
+    if d.role == "static":
+        return d
+    return dataclasses.replace(d, dims=("row_values", *d.dims))
+
+
+MAP = GroupSpec(
+    "map/{line}",
+    "a two-parameter map (`sweep.map`); `<line>` is independent, forward or backward (or "
+    "`<case>/<direction>`). Rows are the values of `sweep.map.parameter` (`row_values`), "
+    "columns those of `sweep.parameter` (`values`, in sweep order along each row); every "
+    "dataset of a sweep line, with the leading `row` axis",
+    (
+        _f(
+            "row_values",
+            ("row_values",),
+            "{row_parameter_unit}",
+            "values of the map's second parameter, one per row",
+            role="static",
+            scale=True,
+        ),
+        *(_map_dataset(d) for d in SWEEP_LINE.datasets),
+    ),
+    (
+        AttrSpec("row_parameter", "str", "the parameter of the rows (`sweep.map.parameter`)"),
+        AttrSpec("row_parameter_symbol", "str", "its symbol in figures"),
+        AttrSpec("row_parameter_unit", "str", "its unit"),
+        *_LINE_ATTRS,
+    ),
+    row_axes=2,
 )
 
 KEPT_POINT = GroupSpec(
@@ -373,11 +503,35 @@ KEPT_POINT = GroupSpec(
             "point.steps_per_period",
         ),
         _f("compute_s", (), "s", "wall time in the worker", "point.compute_s"),
+        _i(
+            "observable",
+            f"S{NAME_BYTES}",
+            ("observable",),
+            "-",
+            "names of every observable of the model",
+            role="static",
+            scale=True,
+        ),
+        _f(
+            "observables",
+            ("history", "observable"),
+            "{all_observable_units}",
+            "every observable at the sample times",
+            "observables",
+        ),
+        *_spectral_statics(),
+        *_spectral_rows((), "point."),
         _i("done", "u1", (), "-", "1 once computed and written (written last)", role="done"),
     ),
     (
         AttrSpec("params", "json", "the model parameters of this point (all of them)"),
         AttrSpec("overrides", "json", "the entry as written under `points:`"),
+        AttrSpec("observable_symbols", "json", "symbol of every observable of the model"),
+        AttrSpec("observable_units", "json", "unit of every observable of the model"),
+        AttrSpec("spectral_symbols", "json", "symbol of each spectrum observable"),
+        AttrSpec("spectral_units", "json", "unit of each spectrum observable"),
+        AttrSpec("spectrum_window", "str", "FFT window of the spectra"),
+        AttrSpec("spectrum_periods", "int", "forcing periods each spectrum is taken over"),
         *_UNIT_ATTRS,
     ),
 )
@@ -707,4 +861,4 @@ CONDITIONS = {
     "both": lambda r: r.monte_carlo is not None and r.quadrature is not None,
 }
 
-GROUPS = (ROOT, SWEEP_LINE, KEPT_POINT, RUN, STOCHASTIC)
+GROUPS = (ROOT, SWEEP_LINE, MAP, KEPT_POINT, RUN, STOCHASTIC)

@@ -31,6 +31,7 @@ from gearsweep.solvers.status import MESSAGES
 from gearsweep.store.journal import count_records
 from gearsweep.store.layout import (
     KEPT_POINT,
+    MAP,
     ROOT,
     RUN,
     SCHEMA_VERSION,
@@ -111,16 +112,48 @@ class LineData:
     forcing_period: np.ndarray
     steps_per_period: np.ndarray
     compute_s: np.ndarray
+    spectral: list[str]
+    frequency: np.ndarray
+    peak: np.ndarray
+    zero_one: np.ndarray
+    spectrum: np.ndarray
+    peak_to_peak: np.ndarray
+    dominant_order: np.ndarray
+    dominant_amplitude: np.ndarray
     done: np.ndarray
     parameter: str
     parameter_symbol: str
     parameter_unit: str
     direction: str
+    case: str
+    case_index: int
+    case_overrides: dict
     observable_symbols: list[str]
     observable_units: list[str]
+    spectral_symbols: list[str]
+    spectral_units: list[str]
+    spectrum_window: str
+    spectrum_periods: int
+    zero_one_test: bool
     state_units: list[str]
     time_unit: str
     lle_unit: str
+
+    @property
+    def label(self) -> str:
+        """'forward', or 'ζ = 0.06, forward' for a line of a case."""
+        return f"{self.case}, {self.direction}" if self.case else self.direction
+
+    @property
+    def has_spectra(self) -> bool:
+        return self.spectrum.ndim == 3 and self.spectrum.shape[1] > 0
+
+    @property
+    def zero_one_chaotic(self) -> np.ndarray:
+        """(n,) rows the 0–1 test calls chaotic (K > 0.5; False where not computed)."""
+        from gearsweep.analysis.zero_one import zero_one_verdict
+
+        return self.done & (self.status == 0) & zero_one_verdict(self.zero_one)
 
     @property
     def n(self) -> int:
@@ -170,12 +203,32 @@ class KeptPoint:
     forcing_period: float
     steps_per_period: int
     compute_s: float
+    observable: list[str]
+    observables: np.ndarray
+    spectral: list[str]
+    frequency: np.ndarray
+    peak: np.ndarray
+    zero_one: float
+    spectrum: np.ndarray
+    peak_to_peak: np.ndarray
+    dominant_order: np.ndarray
+    dominant_amplitude: np.ndarray
     done: bool
     params: dict
     overrides: dict
+    observable_symbols: list[str]
+    observable_units: list[str]
+    spectral_symbols: list[str]
+    spectral_units: list[str]
+    spectrum_window: str
+    spectrum_periods: int
     time_unit: str
     lle_unit: str
     state_units: list[str]
+
+    @property
+    def has_spectra(self) -> bool:
+        return self.spectrum.ndim == 2 and self.spectrum.shape[0] > 0
 
     @property
     def lle(self) -> float:
@@ -185,6 +238,56 @@ class KeptPoint:
         """(t (T,), state (T, dim)) of the recorded samples."""
         n = int(self.n_samples)
         return self.t[:n], self.state[:n]
+
+
+@dataclass
+class MapData:
+    """A two-parameter map ``/map/<name>`` (the layout's ``MAP``): every field of
+    :class:`LineData` with a leading row axis, plus the rows' parameter. :meth:`row` gives
+    one row as a :class:`LineData` (a sweep line of ``sweep.parameter``)."""
+
+    name: str
+    row_values: np.ndarray
+    row_parameter: str
+    row_parameter_symbol: str
+    row_parameter_unit: str
+    fields: dict
+
+    @property
+    def values(self) -> np.ndarray:
+        """(n_col,) the swept values along each row, in sweep order."""
+        return self.fields["values"]
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (int(self.row_values.shape[0]), int(self.values.shape[0]))
+
+    def __getattr__(self, key: str) -> Any:
+        try:
+            return self.__dict__["fields"][key]
+        except KeyError:
+            raise AttributeError(key) from None
+
+    def row(self, i: int) -> LineData:
+        """Row ``i`` as a sweep line (named ``<name>/row<i>``)."""
+        per_row = {d.path for d in SWEEP_LINE.datasets if d.role != "static"}
+        n = self.shape[1]
+
+        def one_row(v: Any) -> Any:  # strings are read as one flat list
+            return v[i * n : (i + 1) * n] if isinstance(v, list) else v[i]
+
+        values = {k: (one_row(v) if k in per_row else v) for k, v in self.fields.items()}
+        return LineData(name=f"{self.name}/row{i}", **values)
+
+    def column_sorted(self) -> np.ndarray:
+        """Column order that sorts the swept values ascending."""
+        return np.argsort(self.values, kind="stable")
+
+    def grid(self, key: str) -> np.ndarray:
+        """(n_row, n_col) dataset ``key`` with the columns sorted by swept value; NaN (or 0
+        for codes) where a row is not done."""
+        data = np.asarray(self.fields[key])[:, self.column_sorted()]
+        return data
 
 
 # ------------------------------------------------------------------------------ decoding
@@ -297,10 +400,10 @@ class StoreReader:
         names: list[str] = []
         sweep.visititems(
             lambda name, obj: (
-                names.append(name) if isinstance(obj, h5py.Group) and "values" in obj else None
+                names.append(name) if isinstance(obj, h5py.Group) and "done" in obj else None
             )
         )
-        return sorted(names, key=_line_order)
+        return sorted(names, key=lambda n: _line_order(n, sweep[n].attrs.get("case_index", 0)))
 
     def line(self, name: str) -> LineData:
         group = self._f[f"sweep/{name}"]
@@ -308,6 +411,28 @@ class StoreReader:
 
     def lines(self) -> list[LineData]:
         return [self.line(name) for name in self.line_names()]
+
+    def map_names(self) -> list[str]:
+        """Maps, as paths under /map (``forward``, ``<case>/independent``, …)."""
+        group = self._f.get("map")
+        if not isinstance(group, h5py.Group):
+            return []
+        names: list[str] = []
+        group.visititems(
+            lambda name, obj: (
+                names.append(name) if isinstance(obj, h5py.Group) and "done" in obj else None
+            )
+        )
+        return sorted(names, key=lambda n: _line_order(n, group[n].attrs.get("case_index", 0)))
+
+    def map(self, name: str) -> MapData:
+        group = self._f[f"map/{name}"]
+        values = _group_fields(group, MAP.datasets, MAP.attrs)
+        row = {k: values.pop(k) for k in list(values) if k.startswith("row_")}
+        return MapData(name=name, fields=values, **row)
+
+    def maps(self) -> list[MapData]:
+        return [self.map(name) for name in self.map_names()]
 
     def points(self) -> list[KeptPoint]:
         group = self._f.get("points")
@@ -331,9 +456,9 @@ class StoreReader:
 _DIRECTIONS = {"independent": 0, "forward": 1, "backward": 2}
 
 
-def _line_order(name: str) -> tuple:
+def _line_order(name: str, case_index: int = 0) -> tuple:
     parent, _, leaf = name.rpartition("/")
-    return (parent, _DIRECTIONS.get(leaf, len(_DIRECTIONS)), leaf)
+    return (int(case_index), parent, _DIRECTIONS.get(leaf, len(_DIRECTIONS)), leaf)
 
 
 def _stochastic_record(group: h5py.Group) -> StochasticRecord:

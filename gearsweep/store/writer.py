@@ -41,6 +41,7 @@ from gearsweep.store.journal import Journal
 from gearsweep.store.layout import (
     CONDITIONS,
     KEPT_POINT,
+    MAP,
     ROOT,
     RUN,
     STOCHASTIC,
@@ -95,7 +96,7 @@ def _set_attr(obj: h5py.HLObject, spec: AttrSpec, value: Any) -> None:
 
 def _create_dataset(group: h5py.Group, spec: DatasetSpec, data: np.ndarray, units: dict) -> None:
     ds = group.create_dataset(spec.path, data=data)
-    ds.attrs["units"] = spec.units.format(**units)
+    ds.attrs["units"] = spec.units.format_map(_Units(units))
     ds.attrs["description"] = spec.description
     if spec.codes is not None:
         ds.attrs[f"{spec.codes}_codes"] = code_tables()[spec.codes]
@@ -115,16 +116,28 @@ def _attach_scales(group: h5py.Group, spec: GroupSpec, present: set[str]) -> Non
                 group[d.path].dims[axis].attach_scale(group[scales[dim]])
 
 
+class _Units(dict):
+    """Unit placeholders; one not given (an analysis not computed) reads '-'."""
+
+    def __missing__(self, key: str) -> str:
+        return "-"
+
+
 def _create_group(f: h5py.File, init: GroupInit) -> None:
+    """Create one group; a dimension missing from ``init.sizes`` has length 0 (the analysis
+    it belongs to was not computed, e.g. no spectra)."""
     group = f.require_group(init.path) if init.path else f
     for spec in init.spec.attrs:
         if spec.name in init.attrs:
             _set_attr(group, spec, init.attrs[spec.name])
     for spec in init.spec.datasets:
-        shape = tuple(init.sizes[d] for d in spec.dims)
+        shape = tuple(init.sizes.get(d, 0) for d in spec.dims)
         if spec.role == "static":
             source = init.static.get(spec.path, spec.value)
-            data = np.asarray(source, dtype=spec.dtype).reshape(shape)
+            if source is None or 0 in shape:
+                data = np.empty(shape, dtype=spec.dtype)
+            else:
+                data = np.asarray(source, dtype=spec.dtype).reshape(shape)
         else:
             data = np.full(shape, spec.fill, dtype=spec.dtype)
         _create_dataset(group, spec, data, init.units)
@@ -185,10 +198,11 @@ class StoreWriter:
         self._slots: dict[str, dict[str, _Slot]] = {}
         with h5py.File(self.partial, "r") as f:
             self.config_yaml = str(f.attrs["config_yaml"])
-            self.lines = [name for name in f.get("sweep", {})]
+            #: every group of rows: "sweep/forward", "sweep/<case>/backward", "map/forward"…
+            self.row_groups = _row_groups(f)
             self.n_points = len(f.get("points", {}))
-            for name in self.lines:
-                self._map_slots(f, f"sweep/{name}", SWEEP_LINE)
+            for path, spec in self.row_groups.items():
+                self._map_slots(f, path, spec)
             for key in f.get("points", {}):
                 self._map_slots(f, f"points/{key}", KEPT_POINT)
             self._map_slots(f, "run", RUN)
@@ -203,7 +217,7 @@ class StoreWriter:
                 continue
             ds = f[f"{path}/{d.path}"]
             offset = ds.id.get_offset()
-            row_shape = ds.shape[1:] if spec is SWEEP_LINE else ds.shape
+            row_shape = ds.shape[spec.row_axes :]
             nbytes = int(np.prod(row_shape, dtype=np.int64)) * ds.dtype.itemsize
             slots[d.path] = _Slot(
                 -1 if offset is None else int(offset), nbytes, ds.dtype, row_shape, d.fill
@@ -269,7 +283,13 @@ class StoreWriter:
 
     def write_point(self, line: str, index: int, record: Any) -> None:
         """Row ``index`` of ``/sweep/<line>`` from a :class:`~gearsweep.records.PointRecord`."""
-        self._write_record(f"sweep/{line}", SWEEP_LINE, index, record)
+        self.write_row(f"sweep/{line}", index, record)
+
+    def write_row(self, group: str, index: int, record: Any) -> None:
+        """Row ``index`` (flat, row-major over the row axes: ``row · n_values + column`` in a
+        map) of the row group ``group`` (``sweep/<line>``, ``map/<line>``) from a
+        :class:`~gearsweep.records.PointRecord`."""
+        self._write_record(group, self.row_groups[group], index, record)
 
     def write_history(self, record: Any) -> None:
         """``/points/<i>`` from a :class:`~gearsweep.records.HistoryRecord`."""
@@ -284,19 +304,19 @@ class StoreWriter:
         raw = os.pread(self._fd, slot.row_nbytes * rows, slot.offset + index * slot.row_nbytes)
         return np.frombuffer(raw, dtype=slot.dtype).reshape(slot.row_shape).copy()
 
-    def row(self, line: str, name: str, index: int) -> np.ndarray:
-        """Row ``index`` of dataset ``name`` of ``/sweep/<line>`` as written so far."""
-        return self._read(f"sweep/{line}", name, index)
+    def row(self, group: str, name: str, index: int) -> np.ndarray:
+        """Row ``index`` (flat) of dataset ``name`` of the row group ``group`` as written."""
+        return self._read(group, name, index)
 
-    def done(self, line: str) -> np.ndarray:
-        """(n,) bool: rows of ``/sweep/<line>`` already written."""
-        return self._read(f"sweep/{line}", "done").astype(bool)
+    def done(self, group: str) -> np.ndarray:
+        """(n_rows,) bool, flat: rows of the row group ``group`` already written."""
+        return self._read(group, "done").astype(bool).ravel()
 
     def history_done(self, index: int) -> bool:
         return bool(self._read(f"points/{index}", "done"))
 
-    def final_state(self, line: str, index: int) -> np.ndarray:
-        return self.row(line, "final_state", index)
+    def final_state(self, group: str, index: int) -> np.ndarray:
+        return self.row(group, "final_state", index)
 
     def checkpoint_elapsed(self) -> None:
         """Add the wall time since the last checkpoint to the run's total (kept in
@@ -340,6 +360,22 @@ class StoreWriter:
         if self._fd >= 0:
             os.close(self._fd)
             self._fd = -1
+
+
+def _row_groups(f: h5py.File) -> dict[str, GroupSpec]:
+    """{path: spec} of every group of rows under /sweep (sweep lines) and /map (maps)."""
+    out: dict[str, GroupSpec] = {}
+    for top, spec in (("sweep", SWEEP_LINE), ("map", MAP)):
+        group = f.get(top)
+        if not isinstance(group, h5py.Group):
+            continue
+
+        def visit(name: str, obj: Any, top: str = top, spec: GroupSpec = spec) -> None:
+            if isinstance(obj, h5py.Group) and "done" in obj:
+                out[f"{top}/{name}"] = spec
+
+        group.visititems(visit)
+    return out
 
 
 def write_stochastic(f: h5py.File, record: Any) -> None:
