@@ -7,7 +7,8 @@
 # `direction: forward` each row is a continuation line along b instead (the final state of one
 # b starts the next, seed 002), which follows a coexisting attractor where rest does not.
 # steps_per_period: auto keeps h·ω_max fixed as ωh changes (the forcing period 2π/ωh varies).
-# Shortened analysis (300 + 600 periods) so that the map runs in a few minutes on 2 cores.
+# 500 transient + 1000 analysed periods per cell (the default study analyses 2000): the map
+# runs in about 2 minutes on 2 cores.
 study: sbg_map_backlash_omega
 model:
   name: sbg_mesh
@@ -24,8 +25,8 @@ model:
 solver:
   method: rk4
   steps_per_period: auto
-  transient_periods: 300
-  periods: 600
+  transient_periods: 500
+  periods: 1000
 analysis:
   poincare: {observables: [mesh_displacement], max_points: 64}
   lyapunov: {exponents: 1}

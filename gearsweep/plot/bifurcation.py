@@ -1,24 +1,42 @@
-"""``bifurcation``: Poincaré samples vs the swept parameter, with the largest Lyapunov exponent.
+"""``bifurcation``: Poincaré samples vs the swept parameter, with the largest Lyapunov exponent
+and the motion class of every point.
 
 Top panel: stroboscopic samples of one observable vs the parameter (one file per observable:
-``bifurcation.<fmt>`` for the first, ``bifurcation_<observable>.<fmt>`` for the others).
-Bottom panel (when the store has Lyapunov exponents): λ1 vs the parameter with the LLE = 0
-line. Chaotic ranges are shaded in both panels, failed points are marked with red crosses at
-the bottom and counted in the title; rows not computed yet (a partial store) are left out.
+``bifurcation.<fmt>`` for the first, ``bifurcation_<observable>.<fmt>`` for the others), one
+colour per sweep line (cases overlaid: one colour per case, its backward line lighter and
+dashed; legends name case and direction). Middle panel (when the store has Lyapunov
+exponents): λ1 vs the parameter with the LLE = 0 line. Bottom: the class strip, one thin row
+per line whose cells are the points coloured by motion class (period-k, quasi-periodic,
+chaotic …, :mod:`gearsweep.plot.motion_classes`); where the store has the 0–1 test, the points
+where the two chaos indicators disagree (chaotic class vs K > 0.5) are ticked in black on the
+strip and counted in its legend. Chaotic ranges are shaded in the panels, failed points are
+marked with red crosses and counted in the title; rows not computed yet (a partial store) are
+left out (white cells in the strip).
+
+The strip is a child axes of the panel above it (``fig.axes`` holds the panels only; the
+strip is :func:`strip_axes`).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+from matplotlib import transforms as mtransforms
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 from gearsweep.plot.layers import (
+    FIGSIZE,
     Sweep,
+    cell_edges,
     finish_sweep,
+    legend_columns,
     line_handles,
     new_figure,
     plot_rows,
+    plural,
     poincare_dots,
     safe_filename,
     save_figure,
@@ -26,7 +44,100 @@ from gearsweep.plot.layers import (
     style,
     sweep_chaos,
 )
-from gearsweep.store import StoreReader
+from gearsweep.plot.motion_classes import class_handles, disagree, key_color, line_keys
+from gearsweep.store import LineData, StoreReader
+
+#: height of one strip row and the gap between the panel above and the strip, inches
+STRIP_ROW_IN = 0.16
+STRIP_GAP_IN = 0.06
+#: the strip's gid (find it with :func:`strip_axes`)
+STRIP_GID = "class_strip"
+DISAGREE_MARK = {"ls": "none", "marker": "|", "ms": 7.0, "mew": 1.1, "color": "black"}
+
+
+def disagree_label(n: int) -> str:
+    """'LLE and 0–1 disagree: 3 points'."""
+    return f"LLE and 0–1 disagree: {plural(n, 'point')}"
+
+
+def strip_label(line: LineData, sweep: Sweep) -> str:
+    """A strip row's label: the direction for one case, 'case, direction' for several."""
+    cases = {ln.case for ln in sweep.lines}
+    return line.label if len(cases) > 1 else (line.direction or line.name)
+
+
+def strip_axes(fig: Figure) -> Axes | None:
+    """The class strip of a :func:`figure` (a child axes of its lowest panel), or None."""
+    for ax in fig.axes:
+        for child in ax.child_axes:
+            if child.get_gid() == STRIP_GID:
+                return child
+    return None
+
+
+def class_strip(fig: Figure, ax: Axes, sweep: Sweep) -> Axes:
+    """The class strip under ``ax`` (sharing its x axis): row ``i`` is ``sweep.lines[i]``,
+    one cell per row of the line (a ``broken_barh`` collection with gid = the line name, cells
+    in ascending parameter order) coloured by :func:`~gearsweep.plot.motion_classes.key_color`.
+    Points where LLE and 0–1 test disagree get a black tick; the strip's legend (below its x
+    label) lists the classes present and the number of disagreeing points."""
+    n_rows = len(sweep.lines)
+    height = STRIP_ROW_IN * n_rows
+    # bounds: x in axes fractions of ``ax``, y in inches from its bottom (fixed row height)
+    y_inches = fig.dpi_scale_trans + mtransforms.ScaledTranslation(0, 0, ax.transAxes)
+    trans = mtransforms.blended_transform_factory(ax.transAxes, y_inches)
+    strip = ax.inset_axes([0.0, -STRIP_GAP_IN - height, 1.0, height], transform=trans, sharex=ax)
+    strip.set_gid(STRIP_GID)
+    keys_shown: list[np.ndarray] = []
+    n_disagree, any_zero_one = 0, False
+    for row, line in enumerate(sweep.lines):
+        order = line.order
+        keys = line_keys(line)[order]
+        edges = cell_edges(line.values)
+        cells = list(zip(edges[:-1], np.diff(edges), strict=True))
+        strip.broken_barh(
+            cells,
+            (row + 0.1, 0.8),
+            facecolors=[key_color(int(k)) for k in keys],
+            edgecolors="none",
+            linewidth=0,
+            gid=line.name,
+            rasterized=len(cells) > 200,
+        )
+        keys_shown.append(keys)
+        if line.zero_one_test:
+            any_zero_one = True
+            off = disagree(line)
+            n_disagree += int(off.sum())
+            if off.any():
+                xs = line.values[off]
+                strip.plot(xs, np.full(xs.shape, row + 0.5), zorder=4, **DISAGREE_MARK)
+    strip.set_ylim(n_rows, 0)
+    strip.set_yticks(np.arange(n_rows) + 0.5, [strip_label(ln, sweep) for ln in sweep.lines])
+    strip.tick_params(axis="y", length=0, labelsize="small")
+    strip.grid(False)
+    for side in ("top", "right", "left"):
+        strip.spines[side].set_visible(False)
+    handles = class_handles(np.concatenate(keys_shown))
+    if any_zero_one:
+        handles.append(Line2D([], [], label=disagree_label(n_disagree), **DISAGREE_MARK))
+    ncols = len(handles) if len(handles) <= 6 else -(-len(handles) // 2)
+    ncols = legend_columns(fig, [h.get_label() for h in handles], ncols)
+    # below the strip's tick labels and x label: an offset of fixed inches under its bottom
+    anchor = mtransforms.offset_copy(strip.transAxes, fig=fig, y=-0.42, units="inches")
+    strip.legend(
+        handles=handles,
+        loc="upper center",
+        bbox_to_anchor=(0.5, 0.0),
+        bbox_transform=anchor,
+        ncols=ncols,
+        frameon=False,
+        handlelength=1.1,
+        handletextpad=0.5,
+        columnspacing=1.1,
+        borderaxespad=0.0,
+    )
+    return strip
 
 
 def figure(sweep: Sweep, index: int = 0) -> Figure:
@@ -36,9 +147,15 @@ def figure(sweep: Sweep, index: int = 0) -> Figure:
     ----------
     sweep : the store's sweep lines (:meth:`Sweep.read`)
     index : observable, a column of the lines' ``poincare`` (n, samples, n_obs)
+
+    Returns
+    -------
+    the figure; ``fig.axes`` are the Poincaré panel and the LLE panel (when the store has
+    exponents), the class strip is :func:`strip_axes`
     """
+    extra = STRIP_ROW_IN * max(len(sweep.lines) - 2, 0)  # the strip grows beyond 2 lines
     with style():
-        fig = new_figure()
+        fig = new_figure((FIGSIZE[0], FIGSIZE[1] + extra))
         if sweep.has_lyapunov:
             ax_bif, ax_lle = fig.subplots(
                 2, 1, sharex=True, gridspec_kw={"height_ratios": [2.2, 1.0]}
@@ -55,7 +172,13 @@ def figure(sweep: Sweep, index: int = 0) -> Figure:
             ax_lle.axhline(0.0, color="0.25", lw=0.8, ls="--", zorder=2)
             ax_lle.set_ylabel(sweep.lle_label())
             ax_bif.tick_params(labelbottom=False)
-        finish_sweep(fig, axes[-1], sweep, handles)
+        bottom = axes[-1]
+        finish_sweep(fig, bottom, sweep, handles)
+        strip = class_strip(fig, bottom, sweep)
+        # the strip carries the x tick labels and the x label of the lowest panel
+        bottom.tick_params(labelbottom=False)
+        bottom.xaxis.label.set_visible(False)
+        strip.set_xlabel(bottom.get_xlabel())
     return fig
 
 

@@ -50,6 +50,12 @@ FIGSIZE = (7.0, 6.0)
 LINE_ORDER = ("independent", "forward", "backward")
 LINE_COLORS = {"independent": "#1f4e8c", "forward": "#1f77b4", "backward": "#ff7f0e"}
 _EXTRA_COLORS = ("#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf")
+#: colour of each case of a study with several (``sweep.cases``); its backward line is the
+#: case colour lightened by :data:`BACKWARD_LIGHTEN` and dashed
+#: (blue, vermilion, dark grey, teal, magenta, brown, olive: apart from each other and, past the
+#: first two, from the motion-class colours)
+CASE_COLORS = ("#1f77b4", "#d95f02", "#3d3d3d", "#1b9e77", "#e7298a", "#8c564b", "#808000")
+BACKWARD_LIGHTEN = 0.45
 CHAOS_COLOR = "#e3d5f2"
 CHAOS_LABEL = "chaotic"
 FAILED_COLOR = "#d62728"
@@ -89,6 +95,7 @@ _GREEK = (
     "sigma tau upsilon phi chi psi omega"
 ).split()
 _GREEK_SYMBOLS = dict(zip(_GREEK, "αβγδεζηθικλμνξοπρστυφχψω", strict=True))
+_GREEK_NAMES = {letter: name for name, letter in _GREEK_SYMBOLS.items()} | {"ς": "sigma"}
 _DERIVATIVES = (("_ddot", "''"), ("_dot", "'"))
 
 
@@ -142,8 +149,12 @@ def save_figure(fig: Figure, out_dir: Path, stem: str, fmt: str) -> Path:
 
 
 def safe_filename(name: str) -> str:
-    """A name usable in a file name (observable names go into file names)."""
-    cleaned = re.sub(r"[^A-Za-z0-9_.-]+", "_", str(name)).strip("._")
+    """A name usable in a file name (observable names and line paths go into file names);
+    Greek letters become their names: 'ζ = 0.05/forward' -> 'zeta_0.05_forward'."""
+    text = "".join(
+        f" {_GREEK_NAMES[ch.lower()]} " if ch.lower() in _GREEK_NAMES else ch for ch in str(name)
+    )
+    cleaned = re.sub(r"[^A-Za-z0-9_.-]+", "_", text).strip("._")
     return cleaned or "observable"
 
 
@@ -316,20 +327,56 @@ def line_color(name: str, rank: int) -> str:
     return LINE_COLORS.get(name) or _EXTRA_COLORS[rank % len(_EXTRA_COLORS)]
 
 
+def line_direction(line: LineData) -> str:
+    """'forward', 'backward', 'independent' (the stored direction, else the name's leaf)."""
+    return str(line.direction or "").strip() or line.name.rpartition("/")[2]
+
+
+def line_colors(lines: Sequence[LineData]) -> tuple[list[str], list[str]]:
+    """(colour, line style) of each line, in the order given.
+
+    One case (or none): by direction (:data:`LINE_COLORS`: forward blue, backward orange), all
+    solid. Several cases: one :data:`CASE_COLORS` colour per case, its backward line lighter
+    and dashed, so that cases and directions stay apart in an overlay.
+    """
+    cases: list[str] = []
+    for ln in lines:
+        if ln.case not in cases:
+            cases.append(ln.case)
+    if len(cases) < 2:
+        colors = [line_color(line_direction(ln), i) for i, ln in enumerate(lines)]
+        return colors, ["-"] * len(colors)
+    colors, styles = [], []
+    for ln in lines:
+        base = CASE_COLORS[cases.index(ln.case) % len(CASE_COLORS)]
+        backward = line_direction(ln) == "backward"
+        colors.append(mcolors.to_hex(lighten(base, BACKWARD_LIGHTEN)) if backward else base)
+        styles.append("--" if backward else "-")
+    return colors, styles
+
+
+def line_sort_key(line: LineData) -> tuple:
+    """Display order: by case (``case_index``), then independent, forward, backward, others
+    by name."""
+    rank = {name: i for i, name in enumerate(LINE_ORDER)}
+    return (int(line.case_index), rank.get(line_direction(line), len(rank)), line.name)
+
+
 @dataclass
 class Sweep:
-    """The sweep lines of a store in display order (independent, forward, backward), with a
-    colour each, and the study and model names for titles."""
+    """The sweep lines of a store in display order (by case, then independent, forward,
+    backward), with a colour and line style each (:func:`line_colors`), and the study and
+    model names for titles."""
 
     lines: list[LineData]
     study: str = ""
     model: str = ""
     colors: list[str] = field(init=False)
+    styles: list[str] = field(init=False)
 
     def __post_init__(self) -> None:
-        rank = {name: i for i, name in enumerate(LINE_ORDER)}
-        self.lines = sorted(self.lines, key=lambda ln: (rank.get(ln.name, len(rank)), ln.name))
-        self.colors = [line_color(ln.name, i) for i, ln in enumerate(self.lines)]
+        self.lines = sorted(self.lines, key=line_sort_key)
+        self.colors, self.styles = line_colors(self.lines)
 
     @classmethod
     def read(cls, reader: StoreReader) -> Sweep | None:
@@ -435,12 +482,12 @@ def line_style(n: int) -> dict:
 
 def plot_rows(ax, sweep: Sweep, data: Callable[[LineData], np.ndarray | None]) -> None:
     """One line per sweep line of ``data(line)`` ((n,) per row, None: nothing) vs the value."""
-    for line, color in zip(sweep.lines, sweep.colors, strict=True):
+    for line, color, ls in zip(sweep.lines, sweep.colors, sweep.styles, strict=True):
         y = data(line)
         if y is None:
             continue
         x, y = row_series(line, y)
-        ax.plot(x, y, "-", color=color, alpha=0.9, zorder=3, **line_style(line.n))
+        ax.plot(x, y, ls=ls, color=color, alpha=0.9, zorder=3, **line_style(line.n))
 
 
 def dot_size(sweep: Sweep) -> float:
@@ -477,12 +524,13 @@ def poincare_dots(ax, sweep: Sweep, index: int, scale: float = 1.0) -> None:
 
 
 def line_handles(sweep: Sweep) -> list:
-    """Legend entries of the sweep lines (none for a lone line)."""
+    """Legend entries of the sweep lines, labelled with :attr:`LineData.label` (case and
+    direction); none for a lone line."""
     if len(sweep.lines) < 2:
         return []
     return [
-        Line2D([], [], color=color, marker="o", ms=4, lw=1.2, label=line.name)
-        for line, color in zip(sweep.lines, sweep.colors, strict=True)
+        Line2D([], [], color=color, ls=ls, marker="o", ms=4, lw=1.2, label=line.label)
+        for line, color, ls in zip(sweep.lines, sweep.colors, sweep.styles, strict=True)
     ]
 
 
@@ -562,12 +610,26 @@ class ChaosLayer:
     label: str
 
 
+def _union(parts: Iterable[list[tuple[float, float]]]) -> list[tuple[float, float]]:
+    """Union of lists of intervals, as a sorted list of disjoint intervals."""
+    spans = sorted(span for part in parts for span in part)
+    out: list[tuple[float, float]] = []
+    for lo, hi in spans:
+        if out and lo <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], hi))
+        else:
+            out.append((lo, hi))
+    return out
+
+
 def chaos_layers(named: Sequence[tuple[str, str, list[tuple[float, float]]]]) -> list[ChaosLayer]:
     """Shading of the chaotic intervals of several lines, ``(name, colour, spans)`` each.
 
-    Intervals chaotic in every line get the chaos colour and the label "chaotic"; intervals
-    chaotic in some lines only get a light tint of each such line's colour and
-    "chaotic (<line> only)".
+    Intervals chaotic in every line get the chaos colour and the label "chaotic"; with two
+    lines, intervals chaotic in one line only get a light tint of its colour and
+    "chaotic (<line> only)"; with more lines (cases overlaid), intervals chaotic in some but
+    not all lines get one paler chaos tint, "chaotic (some lines)", and the common intervals
+    "chaotic (every line)".
     """
     if not any(spans for _, _, spans in named):
         return []
@@ -577,6 +639,14 @@ def chaos_layers(named: Sequence[tuple[str, str, list[tuple[float, float]]]]) ->
     common = named[0][2]
     for _, _, spans in named[1:]:
         common = _intersect(common, spans)
+    if len(named) > 2:
+        some = _subtract(_union(spans for _, _, spans in named), common)
+        layers = [ChaosLayer(chaos, common, f"{CHAOS_LABEL} (every line)")] if common else []
+        if some:
+            layers.append(
+                ChaosLayer(lighten(CHAOS_COLOR, 0.6), some, f"{CHAOS_LABEL} (some lines)")
+            )
+        return layers
     layers = [ChaosLayer(chaos, common, CHAOS_LABEL)] if common else []
     for name, color, spans in named:
         only = _subtract(spans, common)
@@ -588,7 +658,7 @@ def chaos_layers(named: Sequence[tuple[str, str, list[tuple[float, float]]]]) ->
 def sweep_chaos(sweep: Sweep) -> list[ChaosLayer]:
     """Chaos layers of the sweep lines, from their computed rows only."""
     named = [
-        (ln.name, color, chaotic_spans(ln.values[ln.done], ln.chaotic[ln.done]))
+        (ln.label, color, chaotic_spans(ln.values[ln.done], ln.chaotic[ln.done]))
         for ln, color in zip(sweep.lines, sweep.colors, strict=True)
     ]
     return chaos_layers(named)
@@ -613,6 +683,19 @@ def shade(axes: Iterable, layers: Sequence[ChaosLayer]) -> list:
 
 
 # ------------------------------------------------------------------------------ markers, axes
+
+
+def cell_edges(values: np.ndarray) -> np.ndarray:
+    """(n + 1,) edges of cells centred on the sorted ``values`` (midpoints between values,
+    half a spacing beyond either end; a lone value gets a cell of 2 % of its size)."""
+    v = np.sort(np.asarray(values, dtype=float).ravel())
+    if v.size == 0:
+        return np.empty(0)
+    if v.size == 1:
+        half = max(abs(float(v[0])) * 0.01, 1e-12)
+        return np.array([v[0] - half, v[0] + half])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
 
 
 def mark_failed(ax, xs: np.ndarray) -> list:
@@ -651,12 +734,31 @@ def set_xrange(ax, *arrays: np.ndarray | None) -> None:
         ax.set_xlim(lo - pad, hi + pad)
 
 
+def legend_columns(fig: Figure, labels: Sequence[str], ncols: int) -> int:
+    """At most ``ncols`` legend columns, fewer where the legend would be wider than the
+    figure. The width is estimated as matplotlib lays the entries out (column by column, each
+    column as wide as its longest label): 0.55 em per character, 1.6 em of handle, 0.8 em of
+    padding and 1.4 em between columns, at the legend font size of :data:`STYLE`. The rows are
+    filled evenly (6 entries that do not fit in one row: 2 rows of 3)."""
+    em = float(STYLE["legend.fontsize"]) / 72.0  # inches
+    lengths = [len(str(t)) for t in labels]
+    for n in range(max(min(ncols, len(lengths)), 1), 1, -1):
+        rows = -(-len(lengths) // n)
+        columns = [lengths[k : k + rows] for k in range(0, len(lengths), rows)]
+        width = sum(em * (0.55 * max(c) + 1.6 + 0.8 + 1.4) for c in columns)
+        if width <= 0.96 * fig.get_figwidth():
+            return -(-len(lengths) // rows)  # rows filled evenly
+    return 1
+
+
 def figure_legend(fig: Figure, handles: list, ncols: int | None = None) -> None:
-    """The legend below the axes (two rows beyond five entries)."""
+    """The legend below the axes (two rows beyond five entries; more rows where the columns
+    would not fit the figure's width, :func:`legend_columns`)."""
     if not handles:
         return
     if ncols is None:
         ncols = len(handles) if len(handles) <= 5 else -(-len(handles) // 2)
+        ncols = legend_columns(fig, [h.get_label() for h in handles], ncols)
     fig.legend(
         handles=handles,
         loc="outside lower center",

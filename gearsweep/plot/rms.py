@@ -1,5 +1,9 @@
 """``rms``: RMS of each observable vs the swept parameter, one panel per observable.
 
+Every sweep line is a curve on the same axes: forward and backward overlaid (amplitude vs
+parameter curves of both continuation directions), and the cases of a study with
+``sweep.cases`` (e.g. several damping ratios) too, one colour per case with its backward
+line lighter and dashed; the legend names case and direction (:attr:`LineData.label`).
 Chaotic ranges are shaded in every panel, failed points marked at the bottom; rows not
 computed yet are left out (gaps in the lines).
 """
