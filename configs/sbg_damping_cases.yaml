@@ -4,7 +4,9 @@
 #     λ'' + 2 ζh d3 λ' + κh(τ) d3 f(λ) = fm + fv(τ)
 # Each case of `sweep.cases` runs as its own forward and backward continuation lines,
 # /sweep/<case>/<direction> in the store; the figures and `gearsweep table` overlay them.
-# Less damping widens the chaotic band and moves its edges; compare the three class strips.
+# With these parameters the chaotic band (from b ≈ 1.8 to 2) keeps its place; less damping
+# moves its lower edge down a little (b = 1.83, 1.81, 1.80 for ζh = 0.08, 0.05, 0.03) and
+# raises its LLE (`gearsweep table --which intervals`).
 study: sbg_damping_cases
 model:
   name: sbg_mesh

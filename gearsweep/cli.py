@@ -304,6 +304,8 @@ def _info_lines(reader) -> list[str]:
         out.append("physical  " + ", ".join(f"{k} = {v:.6g}" for k, v in h.physical_params.items()))
     for line in reader.lines():
         out.append(_info_line(line))
+    for m in reader.maps():
+        out.append(_info_map(m))
     points = reader.points()
     if points:
         failed = sum(1 for p in points if p.done and p.status != 0)
@@ -333,6 +335,23 @@ def _info_line(line) -> str:
         f"{int(done.sum())} done, {int(line.failed.sum())} failed"
         + (f", {pending} not computed" if pending else "")
         + f"; {counts}; compute {float(line.compute_s[done].sum()):.1f} s"
+    )
+
+
+def _info_map(m) -> str:
+    from gearsweep.analysis.classify import MOTION_NAMES
+
+    done = m.done
+    codes = m.motion[done]
+    counts = ", ".join(
+        f"{MOTION_NAMES.get(int(c), c)} {int((codes == c).sum())}"
+        for c in sorted(set(codes.tolist()))
+    )
+    n_row, n_col = m.shape
+    failed = int((done & (m.status != 0)).sum())
+    return (
+        f"map       {m.name}: {m.row_parameter} ({n_row} rows) x {m.parameter} ({n_col} "
+        f"columns), {int(done.sum())} of {done.size} done, {failed} failed; {counts}"
     )
 
 

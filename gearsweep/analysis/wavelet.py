@@ -35,6 +35,8 @@ import pywt
 __all__ = ["MORLET", "cone_of_influence", "ridge", "scalogram"]
 
 MORLET = "cmor1.5-1.0"  # complex Morlet: bandwidth B = 1.5, centre frequency C = 1.0
+#: log2 of the samples of the wavelet PyWavelets integrates (its default, 12, leaks ~5e-3)
+WAVELET_PRECISION = 14
 
 
 def _complex_morlet(wavelet: str) -> pywt.ContinuousWavelet:
@@ -110,7 +112,16 @@ def scalogram(
     f = _frequencies(frequencies, dt)
     _complex_morlet(wavelet)
     scales = pywt.frequency2scale(wavelet, f * dt)  # in samples
-    coefficients, _ = pywt.cwt(x - np.mean(x), scales, wavelet, sampling_period=dt, method="fft")
+    # precision 14 (2^14 samples of the wavelet's integral): PyWavelets' default 12 leaks
+    # about 5e-3 of the peak into other frequencies (false bands in the scalogram)
+    coefficients, _ = pywt.cwt(
+        x - np.mean(x),
+        scales,
+        wavelet,
+        sampling_period=dt,
+        method="fft",
+        precision=WAVELET_PRECISION,
+    )
     half_omega = np.pi * f * dt  # ω/2, radians per sample
     gain = np.sqrt(scales) * np.sin(half_omega) / half_omega
     amplitude = np.abs(coefficients) * (2.0 / gain)[:, None]
