@@ -223,8 +223,7 @@ def _auto_steps_text(study) -> str:
     steps = [study.solver_for(study.model.params.as_dict()).steps_per_period]
     if study.sweep is not None:
         steps += [
-            study.point_settings(study.sweep.parameter, v)[1].steps_per_period
-            for v in study.sweep_sample()
+            study.settings_at(given)[1].steps_per_period for given, _ in study.sweep_points_sample()
         ]
     lo, hi = min(steps), max(steps)
     return f"{lo} steps per forcing period" if lo == hi else f"{lo} to {hi} steps per period"

@@ -267,3 +267,17 @@ def test_spectra_are_off_for_sweeps_by_default(tmp_path):
         (line,) = r.lines()
     assert line.spectrum.shape == (1, 0, spectrum_orders(64, 4.0).size)
     assert not line.has_spectra and not line.zero_one_test and np.isnan(line.zero_one[0])
+
+
+def test_step_rule_checks_every_map_row_and_case():
+    """A fixed step must be stable at every point: map rows and cases change the model's
+    fastest frequency relative to the forcing period."""
+    sweep = {"parameter": "backlash", "values": [1.0, 1.5]}
+    solver = {**SOLVER, "steps_per_period": 16}
+    ok = study(sweep, solver=solver)
+    assert ok.solver.steps_per_period == 16
+    with pytest.raises(ConfigError, match="at omega = 0.1") as err:
+        study({**sweep, "map": {"parameter": "omega", "values": [0.1, 1.0]}}, solver=solver)
+    assert "solver.steps_per_period" in str(err.value)
+    with pytest.raises(ConfigError, match="in case 'slow'"):
+        study({**sweep, "cases": [{"name": "slow", "omega": 0.1}]}, solver=solver)

@@ -116,20 +116,9 @@ class Study:
             name = self.sweep.parameter
             swept = name == "solver.steps_per_period"
             where = ("sweep", "values") if swept else ("solver", "steps_per_period")
-            sweep_map = self.sweep.map
-            rows = [None] if sweep_map is None else _sample(sweep_map.values, MAP_CHECK_ROWS)
-            limit = STEP_CHECK_VALUES if sweep_map is None else MAP_CHECK_COLUMNS
-            for case in self.sweep.case_list:
-                for r in rows:
-                    for v in self.sweep_sample(limit):
-                        given = {} if case is None else dict(case.overrides)
-                        at = "" if case is None else f" in case {case.name!r}"
-                        if r is not None:
-                            given[sweep_map.parameter] = r
-                            at += f" at {sweep_map.parameter} = {float(r):g}"
-                        given[name] = v
-                        params, solver = self.settings_at(given, resolve_steps=False)
-                        cases.append((params, solver, where, f"{at} at {name} = {float(v):g}"))
+            for given, at in self.sweep_points_sample():
+                params, solver = self.settings_at(given, resolve_steps=False)
+                cases.append((params, solver, where, at))
         for i, entry in enumerate(self.points or ()):
             cases.append(
                 (
@@ -155,6 +144,29 @@ class Study:
                     "per period, or `auto`",
                     n,
                 )
+
+    def sweep_points_sample(self) -> list[tuple[dict[str, Any], str]]:
+        """Parameter assignments spread over the whole sweep (every case, map rows and swept
+        values, sampled as :meth:`sweep_sample` does), each with where it is (for messages):
+        what the step-size rule and ``validate`` look at."""
+        if self.sweep is None:
+            return []
+        name = self.sweep.parameter
+        sweep_map = self.sweep.map
+        rows = [None] if sweep_map is None else _sample(sweep_map.values, MAP_CHECK_ROWS)
+        limit = STEP_CHECK_VALUES if sweep_map is None else MAP_CHECK_COLUMNS
+        out = []
+        for case in self.sweep.case_list:
+            for r in rows:
+                for v in self.sweep_sample(limit):
+                    given = {} if case is None else dict(case.overrides)
+                    at = "" if case is None else f" in case {case.name!r}"
+                    if r is not None:
+                        given[sweep_map.parameter] = r
+                        at += f" at {sweep_map.parameter} = {float(r):g}"
+                    given[name] = v
+                    out.append((given, f"{at} at {name} = {float(v):g}"))
+        return out
 
     def sweep_sample(self, limit: int = STEP_CHECK_VALUES) -> np.ndarray:
         """The sweep's values, or for a grid of more than ``limit`` both ends and evenly
