@@ -103,10 +103,13 @@ def test_render_png_both_directions(both_store):
     assert paths == [
         out / "bifurcation.png",
         out / "bifurcation_mesh_velocity.png",
+        out / "bifurcation_classes.png",
+        out / "bifurcation_classes_mesh_velocity.png",
         out / "rms.png",
     ]
     for p in paths:
         assert p.is_file() and p.stat().st_size > 10_000
+    for p in (paths[0], paths[1], paths[4]):
         assert _png_size(p) == (1400, 1200)  # 7 x 6 in at 200 dpi
 
 
@@ -122,8 +125,8 @@ def test_render_open_reader_and_study_folder(both_store, tmp_path):
 def test_render_independent_without_lyapunov(independent_store, tmp_path):
     out = tmp_path / "figs" / "nested"
     paths = render(independent_store, out_dir=out)
-    assert paths == [out / "bifurcation.png", out / "rms.png"]
-    for p in paths:
+    assert paths == [out / "bifurcation.png", out / "bifurcation_classes.png", out / "rms.png"]
+    for p in (paths[0], paths[2]):
         assert _png_size(p) == (1400, 1200)
 
 
@@ -150,7 +153,9 @@ def test_every_kind_in_every_format(tmp_path, fmt):
     )
     out = tmp_path / fmt
     paths = render(path, out_dir=out, fmt=fmt)
-    stems = ["bifurcation", "bifurcation_mesh_velocity", "rms", "phase_0", "phase_1"]
+    stems = ["bifurcation", "bifurcation_mesh_velocity"]
+    stems += ["bifurcation_classes", "bifurcation_classes_mesh_velocity", "rms", "phase_0"]
+    stems += ["phase_1"]
     stems += ["critical_variance", "chaotic_index", "lle_histograms"]
     assert paths == [out / f"{s}.{fmt}" for s in stems]
     for p in paths:
@@ -163,8 +168,14 @@ def test_kinds_filter(both_store, tmp_path):
     assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["rms.png"]
     assert list(KINDS) == [
         "bifurcation",
+        "bifurcation_classes",
+        "chaos_indicators",
         "rms",
+        "waterfall",
+        "map",
         "phase",
+        "spectrum",
+        "scalogram",
         "critical_variance",
         "chaotic_index",
         "lle_histograms",
@@ -267,6 +278,8 @@ def test_partial_store_pending_rows(tmp_path):
     assert [p.name for p in paths] == [
         "bifurcation.png",
         "bifurcation_mesh_velocity.png",
+        "bifurcation_classes.png",
+        "bifurcation_classes_mesh_velocity.png",
         "rms.png",
     ]
     assert paths[0].parent == tmp_path / "run_study"
@@ -375,6 +388,8 @@ def test_sweep_and_points_store(tmp_path):
     assert names == [
         "bifurcation.png",
         "bifurcation_mesh_velocity.png",
+        "bifurcation_classes.png",
+        "bifurcation_classes_mesh_velocity.png",
         "rms.png",
         "phase_0.png",
         "phase_1.png",

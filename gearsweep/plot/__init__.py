@@ -16,11 +16,17 @@ from pathlib import Path
 
 from gearsweep.plot import (
     bifurcation,
+    bifurcation_classes,
     chaotic_index,
     critical_variance,
+    indicators,
     lle_histograms,
+    maps,
     phase,
     rms,
+    scalogram,
+    spectrum,
+    waterfall,
 )
 from gearsweep.plot.layers import FORMATS, chaotic_spans, check_format
 from gearsweep.store import StoreReader, open_store
@@ -28,8 +34,14 @@ from gearsweep.store import StoreReader, open_store
 #: figure kind -> its render function, in the order :func:`render` writes them
 KINDS: dict[str, Callable[[StoreReader, Path, str], list[Path]]] = {
     "bifurcation": bifurcation.render,
+    "bifurcation_classes": bifurcation_classes.render,
+    "chaos_indicators": indicators.render,
     "rms": rms.render,
+    "waterfall": waterfall.render,
+    "map": maps.render,
     "phase": phase.render,
+    "spectrum": spectrum.render,
+    "scalogram": scalogram.render,
     "critical_variance": critical_variance.render,
     "chaotic_index": chaotic_index.render,
     "lle_histograms": lle_histograms.render,
