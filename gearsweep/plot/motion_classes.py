@@ -25,7 +25,7 @@ PERIOD_COLORS = (
 )
 #: periods above this share one colour ("period ≥ 9")
 LONG_PERIOD = len(PERIOD_COLORS) + 1
-LONG_PERIOD_COLOR = "#393b79"
+LONG_PERIOD_COLOR = "#f5b97a"
 QUASI_PERIODIC_COLOR = "#ff7f0e"
 CHAOTIC_COLOR = "#9d2bb5"
 FAILED_COLOR = "#d62728"
