@@ -122,7 +122,8 @@ def test_no_stochastic_study(tmp_path):
     path = write_store(tmp_path / "sweep_only.h5", lines=[_sweep_line()])
     assert render(path, out_dir=tmp_path / "x", kinds=STOCHASTIC_KINDS) == []
     assert not (tmp_path / "x").exists()
-    assert [p.name for p in render(path, out_dir=tmp_path / "y")] == ["bifurcation.png", "rms.png"]
+    names = [p.name for p in render(path, out_dir=tmp_path / "y")]
+    assert names == ["bifurcation.png", "bifurcation_classes.png", "rms.png"]
 
 
 def test_grid_without_map_or_curve(tmp_path):

@@ -353,7 +353,15 @@ def test_map_file_names(map_store, tmp_path):
 # ------------------------------------------------------------------------------ files
 
 
-@pytest.mark.parametrize("fmt", ["png", "pdf", "svg"])
+# png in `make test`; the vector formats (slower to write) in `make test-slow`
+@pytest.mark.parametrize(
+    "fmt",
+    [
+        "png",
+        pytest.param("pdf", marks=pytest.mark.slow),
+        pytest.param("svg", marks=pytest.mark.slow),
+    ],
+)
 def test_every_kind_writes_every_format(cases_store, map_store, tmp_path, fmt):
     written = []
     with open_store(cases_store) as reader:

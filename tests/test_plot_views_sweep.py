@@ -374,7 +374,15 @@ def test_safe_filename_greek():
 # ------------------------------------------------------------------------------ every format
 
 
-@pytest.mark.parametrize("fmt", ["png", "pdf", "svg"])
+# png in `make test`; the vector formats (slower to write) in `make test-slow`
+@pytest.mark.parametrize(
+    "fmt",
+    [
+        "png",
+        pytest.param("pdf", marks=pytest.mark.slow),
+        pytest.param("svg", marks=pytest.mark.slow),
+    ],
+)
 def test_new_kinds_in_every_format(cases_store, tmp_path, fmt):
     mods = (bif_mod, classes_mod, ind_mod, wf_mod, rms_mod)
     with open_store(cases_store) as reader:
