@@ -117,6 +117,20 @@ def test_spectrum_harmonic_marks_and_peak_labels(points):
     assert texts == ["ωh", "2ωh", "3ωh", "4ωh"][: expected.size]
 
 
+def test_spectrum_marks_the_combinations_of_two_excitations(points):
+    """With ωF ≠ ωh the store names both frequencies, and the figure marks their harmonics
+    and combinations (ωF − ωh, ωh + ωF, …), not only the multiples of ωh."""
+    assert _point(points, 0.9).excitation_orders == [["ωh", 1.0]]
+    point = dataclasses.replace(_point(points, 0.9), excitation_orders=[["ωh", 1.0], ["ωF", 1.5]])
+    fig = spec_mod.figure(point, "views_cases", [])
+    panel = next(ax for ax in fig.axes if _by_gid(ax.lines, "spectrum"))
+    xs = sorted(ln.get_xdata()[0] for ln in _by_gid(panel.lines, "harmonic"))
+    np.testing.assert_allclose(xs, [0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0])
+    top = next(c for c in panel.child_axes if hasattr(c, "xaxis"))
+    labels = [t.get_text() for t in top.get_xticklabels()]
+    assert "ωF−ωh" in labels and "ωF" in labels
+
+
 def test_spectrum_title_names_point_and_motion(cases_store, tmp_path):
     with open_store(cases_store) as reader:
         paths = spec_mod.render(reader, tmp_path, "png")

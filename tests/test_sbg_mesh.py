@@ -363,3 +363,16 @@ def test_defaults_are_the_seed_parameters():
     assert d["zeta"] == 0.05
     assert 0.0 <= d["backlash"] <= 2.0
     assert d["error_harmonics"] == []
+
+
+def test_excitation_orders_in_multiples_of_the_forcing_frequency():
+    """ωh alone when ωF = ωh; both, relative to 2π/period, otherwise (ωF = 2ωh: period 2π/ωh)."""
+    from gearsweep.models import get_model
+
+    model = get_model("sbg_mesh")
+    params = model.defaults()
+    assert model.excitation_order_list(params) == [("ωh", 1.0)]
+    params.update(omega=1.0, omega_force=2.0)
+    assert model.excitation_order_list(params) == [("ωh", 1.0), ("ωF", 2.0)]
+    params.update(omega=2.0, omega_force=1.0)  # period 2π/ωF: ωh is its second harmonic
+    assert model.excitation_order_list(params) == [("ωh", 2.0), ("ωF", 1.0)]

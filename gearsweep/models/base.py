@@ -239,6 +239,10 @@ class Model:
         lets ``solver.steps_per_period: auto`` choose the step and a fixed one be checked
     physical : optional :class:`PhysicalInputs`: inputs in physical units and their
         conversion to the dimensionless parameters
+    excitation_orders : optional params dict -> [(label, order)]: each excitation frequency
+        in multiples of the forcing frequency 2π/period (e.g. ``[("ωh", 1.0), ("ωF", 1.5)]``),
+        for marking harmonics and their combinations on spectra (default: the forcing
+        frequency alone, labelled ω)
     """
 
     name: str
@@ -264,6 +268,13 @@ class Model:
     switch_names: list[str] = field(default_factory=list)
     step_scales: Callable[[dict], tuple[float, int]] | None = None
     physical: PhysicalInputs | None = None
+    excitation_orders: Callable[[dict], list[tuple[str, float]]] | None = None
+
+    def excitation_order_list(self, params: dict) -> list[tuple[str, float]]:
+        """[(label, order)] of the excitation frequencies (see ``excitation_orders``)."""
+        if self.excitation_orders is None:
+            return [("ω", 1.0)]
+        return [(str(label), float(order)) for label, order in self.excitation_orders(params)]
 
     def state_unit_list(self) -> list[str]:
         """One unit per state component."""

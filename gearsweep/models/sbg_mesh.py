@@ -163,6 +163,18 @@ def period(params: dict) -> float:
     return 2.0 * math.pi / w
 
 
+def excitation_orders(params: dict) -> list[tuple[str, float]]:
+    """The mesh frequency ωh and, when it differs, the force frequency ωF, in multiples of the
+    forcing frequency 2π/period (for the harmonic marks of spectra)."""
+    w = float(params["omega"])
+    wf = _omega_force(params)
+    f0 = 2.0 * math.pi / period(params)
+    out = [("ωh", w / f0)]
+    if params.get("force_harmonics") and abs(wf - w) > 1e-12 * w:
+        out.append(("ωF", wf / f0))
+    return out
+
+
 def periodic_excitation(params: dict) -> bool:
     w = float(params["omega"])
     wf = _omega_force(params)
@@ -368,6 +380,7 @@ MODEL = Model(
     switch_kinds=["kink", "kink"],
     switch_names=["drive_side_contact", "back_side_contact"],
     step_scales=step_scales,
+    excitation_orders=excitation_orders,
     observables=["mesh_displacement", "mesh_velocity"],
     observable_units=["b_c", "b_c ω_n"],
     observable_labels=["λ", "λ'"],

@@ -56,7 +56,7 @@ from gearsweep.plot.phase import (
     state_line,
     title_params,
 )
-from gearsweep.plot.spectrum import FREQUENCY_LABEL, TITLE_CHARS
+from gearsweep.plot.spectrum import TITLE_CHARS, frequency_label
 from gearsweep.store import KeptPoint, StoreReader
 
 #: the complex Morlet wavelet "cmorB-C"
@@ -273,7 +273,7 @@ def figure(point: KeptPoint, study: str, params_text: list[str]) -> Figure:
         ax_sc.set_ylim(extent[2], extent[3])
         ax_sc.grid(False)
         ax_sc.set_xlabel(TIME_LABEL)
-        ax_sc.set_ylabel(FREQUENCY_LABEL)
+        ax_sc.set_ylabel(frequency_label(point.excitation_orders))
         bar = fig.colorbar(im, ax=[ax_ts, ax_sc], location="right", shrink=0.72, anchor=(0, 0))
         bar.set_label(with_units(f"amplitude of {sym}", unit))
         handles = [Patch(facecolor=COI_FACE, edgecolor="0.25", hatch=COI_HATCH, label=COI_LABEL)]

@@ -56,6 +56,15 @@ MAX_HARMONIC_LABELS = 10
 #: symbol of the mesh frequency in labels
 MESH = "ωh"
 FREQUENCY_LABEL = f"frequency / mesh frequency ω/{MESH}"
+
+
+def frequency_label(excitation_orders) -> str:
+    """The frequency axis label: 'frequency / mesh frequency ω/ωh' for a gear model whose
+    first excitation is the mesh frequency, 'frequency / forcing frequency ω/ω₀' else."""
+    first = str(excitation_orders[0][0]) if excitation_orders else MESH
+    return FREQUENCY_LABEL if first == MESH else "frequency / forcing frequency ω/ω₀"
+
+
 LINE_COLOR = LINE_COLORS["independent"]
 PEAK_COLOR = "#c0392b"
 HARMONIC_STYLE = {"color": "0.55", "lw": 0.6, "alpha": 0.55, "ls": "-", "zorder": 1}
@@ -119,11 +128,17 @@ def title(point: KeptPoint, study: str, params_text: list[str]) -> str:
 # ------------------------------------------------------------------------------ pure helpers
 
 
-def mesh_harmonics(max_order: float) -> list[tuple[float, str]]:
-    """(order, label) of the mesh harmonics ωh, 2ωh, … up to ``max_order``."""
-    if not (math.isfinite(max_order) and max_order >= 1.0):
+def mesh_harmonics(
+    max_order: float, excitations: list | tuple = ((MESH, 1.0),)
+) -> list[tuple[float, str]]:
+    """(order, label) of the excitation harmonics (ωh, 2ωh, …) and, with a second excitation
+    frequency (the store's ``excitation_orders``, e.g. ωF ≠ ωh), their combinations, up to
+    ``max_order``."""
+    if not (math.isfinite(max_order) and max_order > 0.0) or not excitations:
         return []
-    return harmonic_marks(max_order, ratios=(1.0,), labels=(MESH,))
+    labels = tuple(str(label) for label, _ in excitations)
+    ratios = tuple(float(order) for _, order in excitations)
+    return harmonic_marks(max_order, ratios=ratios, labels=labels)
 
 
 def amplitude_limits(amplitude: np.ndarray) -> tuple[float, float] | None:
@@ -335,7 +350,7 @@ def figure(point: KeptPoint, study: str, params_text: list[str]) -> Figure:
     n = max(int(point.spectrum.shape[0]), 1) if point.spectrum.ndim == 2 else 1
     f = np.asarray(point.frequency, dtype=float)
     max_order = float(np.nanmax(f)) if f.size and np.isfinite(f).any() else math.nan
-    marks = mesh_harmonics(max_order)
+    marks = mesh_harmonics(max_order, point.excitation_orders or ((MESH, 1.0),))
     with style():
         fig = new_figure((WIDTH, TITLE_HEIGHT + PANEL_HEIGHT * n))
         axes = list(fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0])
@@ -348,7 +363,7 @@ def figure(point: KeptPoint, study: str, params_text: list[str]) -> Figure:
                 if ax is not axes[-1]:
                     ax.tick_params(labelbottom=False)
             _top_labels(axes[0], marks)
-        axes[-1].set_xlabel(FREQUENCY_LABEL)
+        axes[-1].set_xlabel(frequency_label(point.excitation_orders))
         fig.suptitle(title(point, study, params_text), fontsize="medium")
         if point.has_spectra and f.size >= 2:
             # labels are placed on the laid-out figure (overlaps are judged on the page)

@@ -233,6 +233,7 @@ def point_groups(study: Study, model: Model) -> list[GroupInit]:
             "state_units": model.state_unit_list(),
         }
         attrs.update(_spectral_attrs(study, model))
+        attrs["excitation_orders"] = [list(e) for e in model.excitation_order_list(params)]
         attrs["observable_symbols"] = list(model.observable_labels)
         attrs["observable_units"] = list(model.observable_units)
         spec_sizes, spec_static = _spectral_static(study, True)

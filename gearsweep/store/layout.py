@@ -532,6 +532,12 @@ KEPT_POINT = GroupSpec(
         AttrSpec("spectral_units", "json", "unit of each spectrum observable"),
         AttrSpec("spectrum_window", "str", "FFT window of the spectra"),
         AttrSpec("spectrum_periods", "int", "forcing periods each spectrum is taken over"),
+        AttrSpec(
+            "excitation_orders",
+            "json",
+            "[label, order] of each excitation frequency in multiples of the forcing frequency "
+            "(the harmonics marked on spectra)",
+        ),
         *_UNIT_ATTRS,
     ),
 )

@@ -222,6 +222,7 @@ class KeptPoint:
     spectral_units: list[str]
     spectrum_window: str
     spectrum_periods: int
+    excitation_orders: list
     time_unit: str
     lle_unit: str
     state_units: list[str]
