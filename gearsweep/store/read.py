@@ -285,10 +285,9 @@ class MapData:
         return np.argsort(self.values, kind="stable")
 
     def grid(self, key: str) -> np.ndarray:
-        """(n_row, n_col) dataset ``key`` with the columns sorted by swept value; NaN (or 0
-        for codes) where a row is not done."""
-        data = np.asarray(self.fields[key])[:, self.column_sorted()]
-        return data
+        """(n_row, n_col, …) dataset ``key`` with the columns sorted by swept value (cells
+        not computed yet hold the fill values, NaN or 0: see ``done``)."""
+        return np.asarray(self.fields[key])[:, self.column_sorted()]
 
 
 # ------------------------------------------------------------------------------ decoding
