@@ -318,15 +318,19 @@ def _info_lines(reader) -> list[str]:
     return out
 
 
-def _info_line(line) -> str:
+def _class_counts(codes) -> str:
+    """'periodic 180, chaotic 21': how many computed points of each motion class."""
     from gearsweep.analysis.classify import MOTION_NAMES
 
-    done = line.done
-    codes = line.motion[done]
-    counts = ", ".join(
+    return ", ".join(
         f"{MOTION_NAMES.get(int(c), c)} {int((codes == c).sum())}"
         for c in sorted(set(codes.tolist()))
     )
+
+
+def _info_line(line) -> str:
+    done = line.done
+    counts = _class_counts(line.motion[done])
     rng = f"[{line.values.min():g}, {line.values.max():g}]" if line.n else "[]"
     pending = line.n - int(done.sum())
     return (
@@ -338,14 +342,8 @@ def _info_line(line) -> str:
 
 
 def _info_map(m) -> str:
-    from gearsweep.analysis.classify import MOTION_NAMES
-
     done = m.done
-    codes = m.motion[done]
-    counts = ", ".join(
-        f"{MOTION_NAMES.get(int(c), c)} {int((codes == c).sum())}"
-        for c in sorted(set(codes.tolist()))
-    )
+    counts = _class_counts(m.motion[done])
     n_row, n_col = m.shape
     failed = int((done & (m.status != 0)).sum())
     return (

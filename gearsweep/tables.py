@@ -18,7 +18,6 @@ from gearsweep.analysis.classify import (
     PERIODIC,
     QUASI_PERIODIC,
     intervals,
-    is_chaotic,
     motion_label,
 )
 from gearsweep.records import StochasticRecord
@@ -184,26 +183,22 @@ def _values_text(values: np.ndarray, limit: int = 12) -> str:
 def indicator_table(lines: list[LineData]) -> Table:
     """Per line: how often the two chaos indicators agree (the motion class, from the LLE and
     the period, vs the 0–1 test's K > 0.5), and where they disagree."""
-    from gearsweep.analysis.zero_one import zero_one_verdict
-
     header = ["line", "points", "agree", "agree %", "chaotic, K <= 0.5", "not chaotic, K > 0.5"]
     rows = []
     for line in lines:
-        ok = line.done & (line.status == 0) & np.isfinite(line.zero_one)
-        by_class = is_chaotic(line.motion)
-        by_k = zero_one_verdict(line.zero_one)
         o = line.order
-        ok_o, cls_o, k_o, v_o = ok[o], by_class[o], by_k[o], line.values[o]
-        agree = int(np.count_nonzero(ok_o & (cls_o == k_o)))
-        n = int(np.count_nonzero(ok_o))
+        ok, off, v = line.zero_one_valid[o], line.indicators_disagree[o], line.values[o]
+        by_class = line.chaotic[o]
+        n = int(np.count_nonzero(ok))
+        agree = n - int(np.count_nonzero(off))
         rows.append(
             [
                 line.label,
                 str(n),
                 str(agree),
                 num(100.0 * agree / n if n else np.nan, ".1f"),
-                _values_text(v_o[ok_o & cls_o & ~k_o]),
-                _values_text(v_o[ok_o & ~cls_o & k_o]),
+                _values_text(v[off & by_class]),
+                _values_text(v[off & ~by_class]),
             ]
         )
     return Table(

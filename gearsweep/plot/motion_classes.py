@@ -129,11 +129,5 @@ def disagree(line) -> np.ndarray:
     """(n,) rows where the two chaos indicators disagree: chaotic by the motion class (no
     period and LLE above the tolerance, :func:`~gearsweep.analysis.classify.is_chaotic`) but
     not by the 0–1 test (K > :data:`~gearsweep.analysis.zero_one.ZERO_ONE_CHAOTIC`), or the
-    other way round. Only computed, not failed rows with a finite K count; all False for a
-    line without the 0–1 test."""
-    done = np.asarray(line.done, dtype=bool)
-    if not line.zero_one_test:
-        return np.zeros(done.shape, dtype=bool)
-    k = np.asarray(line.zero_one, dtype=float)
-    valid = done & (np.asarray(line.status) == 0) & np.isfinite(k)
-    return valid & (np.asarray(line.chaotic) != np.asarray(line.zero_one_chaotic))
+    other way round (:attr:`gearsweep.store.LineData.indicators_disagree`)."""
+    return line.indicators_disagree

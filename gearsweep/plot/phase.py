@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -300,16 +301,31 @@ def parameter_symbols(reader: StoreReader) -> tuple[str | None, dict[str, str]]:
     return swept, symbols
 
 
-def render(reader: StoreReader, out_dir: Path, fmt: str) -> list[Path]:
-    """Write ``phase_<i>.<fmt>`` per computed ``/points/<i>``; [] when there is none."""
+def render_points(
+    reader: StoreReader,
+    out_dir: Path,
+    fmt: str,
+    stem: str,
+    draw: Callable[[KeptPoint, str, list[str]], Figure],
+    shows: Callable[[KeptPoint], bool] = lambda point: True,
+) -> list[Path]:
+    """``<stem>_<i>.<fmt>`` drawn by ``draw(point, study, params_text)`` for every computed
+    ``/points/<i>`` that ``shows``; the title names the parameters that differ between the
+    computed points. [] when none is shown."""
     points = [p for p in reader.points() if p.done]
-    if not points:
+    shown = [p for p in points if shows(p)]
+    if not shown:
         return []
     study, _ = study_model(reader)
     swept, symbols = parameter_symbols(reader)
     paths = []
-    for point in points:
+    for point in shown:
         keys = title_params(points, point, swept)
         text = [param_text(k, point.params[k], symbols) for k in keys]
-        paths.append(save_figure(figure(point, study, text), out_dir, f"phase_{point.index}", fmt))
+        paths.append(save_figure(draw(point, study, text), out_dir, f"{stem}_{point.index}", fmt))
     return paths
+
+
+def render(reader: StoreReader, out_dir: Path, fmt: str) -> list[Path]:
+    """Write ``phase_<i>.<fmt>`` per computed ``/points/<i>``; [] when there is none."""
+    return render_points(reader, out_dir, fmt, "phase", figure)

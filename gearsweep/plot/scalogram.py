@@ -42,20 +42,12 @@ from gearsweep.plot.layers import (
     humanize,
     new_figure,
     no_data_text,
-    save_figure,
-    study_model,
     style,
     with_symbol,
     with_units,
     wrap_parts,
 )
-from gearsweep.plot.phase import (
-    forcing_period,
-    param_text,
-    parameter_symbols,
-    state_line,
-    title_params,
-)
+from gearsweep.plot.phase import forcing_period, render_points, state_line
 from gearsweep.plot.spectrum import TITLE_CHARS, frequency_label
 from gearsweep.store import KeptPoint, StoreReader
 
@@ -285,16 +277,11 @@ def figure(point: KeptPoint, study: str, params_text: list[str]) -> Figure:
 def render(reader: StoreReader, out_dir: Path, fmt: str) -> list[Path]:
     """Write ``scalogram_<i>.<fmt>`` per computed ``/points/<i>`` with observable samples; []
     when there is none."""
-    points = [p for p in reader.points() if p.done]
-    shown = [p for p in points if signal_index(p) is not None and int(p.n_samples) > 1]
-    if not shown:
-        return []
-    study, _ = study_model(reader)
-    swept, symbols = parameter_symbols(reader)
-    paths = []
-    for point in shown:
-        keys = title_params(points, point, swept)
-        text = [param_text(k, point.params[k], symbols) for k in keys]
-        fig = figure(point, study, text)
-        paths.append(save_figure(fig, out_dir, f"scalogram_{point.index}", fmt))
-    return paths
+    return render_points(
+        reader,
+        out_dir,
+        fmt,
+        "scalogram",
+        figure,
+        lambda p: signal_index(p) is not None and int(p.n_samples) > 1,
+    )

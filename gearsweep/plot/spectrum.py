@@ -31,14 +31,12 @@ from gearsweep.plot.layers import (
     humanize,
     new_figure,
     no_data_text,
-    save_figure,
-    study_model,
     style,
     with_symbol,
     with_units,
     wrap_parts,
 )
-from gearsweep.plot.phase import param_text, parameter_symbols, state_line, title_params
+from gearsweep.plot.phase import render_points, state_line
 from gearsweep.store import KeptPoint, StoreReader
 
 #: the amplitude axis starts at this fraction of the panel's largest amplitude
@@ -378,16 +376,6 @@ def figure(point: KeptPoint, study: str, params_text: list[str]) -> Figure:
 def render(reader: StoreReader, out_dir: Path, fmt: str) -> list[Path]:
     """Write ``spectrum_<i>.<fmt>`` per computed ``/points/<i>`` with spectra; [] when there
     is none."""
-    points = [p for p in reader.points() if p.done]
-    shown = [p for p in points if p.has_spectra and p.frequency.size > 1]
-    if not shown:
-        return []
-    study, _ = study_model(reader)
-    swept, symbols = parameter_symbols(reader)
-    paths = []
-    for point in shown:
-        keys = title_params(points, point, swept)
-        text = [param_text(k, point.params[k], symbols) for k in keys]
-        fig = figure(point, study, text)
-        paths.append(save_figure(fig, out_dir, f"spectrum_{point.index}", fmt))
-    return paths
+    return render_points(
+        reader, out_dir, fmt, "spectrum", figure, lambda p: p.has_spectra and p.frequency.size > 1
+    )

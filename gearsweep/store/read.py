@@ -156,6 +156,19 @@ class LineData:
         return self.done & (self.status == 0) & zero_one_verdict(self.zero_one)
 
     @property
+    def zero_one_valid(self) -> np.ndarray:
+        """(n,) computed, not failed rows with a K (all False without the 0–1 test)."""
+        if not self.zero_one_test:
+            return np.zeros(self.n, dtype=bool)
+        return self.done & (self.status == 0) & np.isfinite(self.zero_one)
+
+    @property
+    def indicators_disagree(self) -> np.ndarray:
+        """(n,) rows where the motion class (the one definition of chaos) and the 0–1 test
+        (K > 0.5) disagree; only :attr:`zero_one_valid` rows count."""
+        return self.zero_one_valid & (self.chaotic != self.zero_one_chaotic)
+
+    @property
     def n(self) -> int:
         return int(self.values.shape[0])
 
@@ -280,15 +293,6 @@ class MapData:
         values = {k: (one_row(v) if k in per_row else v) for k, v in self.fields.items()}
         return LineData(name=f"{self.name}/row{i}", **values)
 
-    def column_sorted(self) -> np.ndarray:
-        """Column order that sorts the swept values ascending."""
-        return np.argsort(self.values, kind="stable")
-
-    def grid(self, key: str) -> np.ndarray:
-        """(n_row, n_col, …) dataset ``key`` with the columns sorted by swept value (cells
-        not computed yet hold the fill values, NaN or 0: see ``done``)."""
-        return np.asarray(self.fields[key])[:, self.column_sorted()]
-
 
 # ------------------------------------------------------------------------------ decoding
 
@@ -392,18 +396,9 @@ class StoreReader:
         return StoreHeader(self.path, self.partial, **values, journal_records=journal)
 
     def line_names(self) -> list[str]:
-        """Sweep lines, as paths under /sweep, in display order: independent, forward,
-        backward (within each parent group), others by name."""
-        sweep = self._f.get("sweep")
-        if not isinstance(sweep, h5py.Group):
-            return []
-        names: list[str] = []
-        sweep.visititems(
-            lambda name, obj: (
-                names.append(name) if isinstance(obj, h5py.Group) and "done" in obj else None
-            )
-        )
-        return sorted(names, key=lambda n: _line_order(n, sweep[n].attrs.get("case_index", 0)))
+        """Sweep lines, as paths under /sweep, in display order: by case, then independent,
+        forward, backward, others by name."""
+        return row_group_names(self._f, "sweep")
 
     def line(self, name: str) -> LineData:
         group = self._f[f"sweep/{name}"]
@@ -413,17 +408,9 @@ class StoreReader:
         return [self.line(name) for name in self.line_names()]
 
     def map_names(self) -> list[str]:
-        """Maps, as paths under /map (``forward``, ``<case>/independent``, …)."""
-        group = self._f.get("map")
-        if not isinstance(group, h5py.Group):
-            return []
-        names: list[str] = []
-        group.visititems(
-            lambda name, obj: (
-                names.append(name) if isinstance(obj, h5py.Group) and "done" in obj else None
-            )
-        )
-        return sorted(names, key=lambda n: _line_order(n, group[n].attrs.get("case_index", 0)))
+        """Maps, as paths under /map (``forward``, ``<case>/independent``, …), in the order
+        of :meth:`line_names`."""
+        return row_group_names(self._f, "map")
 
     def map(self, name: str) -> MapData:
         group = self._f[f"map/{name}"]
@@ -451,6 +438,22 @@ class StoreReader:
         if not isinstance(group, h5py.Group):
             return None
         return _stochastic_record(group)
+
+
+def row_group_names(f: h5py.File, top: str) -> list[str]:
+    """Paths under ``/<top>`` (sweep, map) of every group of rows (a group with a ``done``
+    dataset), at any depth, in display order: by case, then independent, forward, backward,
+    others by name."""
+    group = f.get(top)
+    if not isinstance(group, h5py.Group):
+        return []
+    names: list[str] = []
+    group.visititems(
+        lambda name, obj: (
+            names.append(name) if isinstance(obj, h5py.Group) and "done" in obj else None
+        )
+    )
+    return sorted(names, key=lambda n: _line_order(n, group[n].attrs.get("case_index", 0)))
 
 
 _DIRECTIONS = {"independent": 0, "forward": 1, "backward": 2}

@@ -51,7 +51,7 @@ from gearsweep.store.layout import (
     GroupSpec,
 )
 from gearsweep.store.paths import finishing_path, journal_path, partial_path, tmp_path
-from gearsweep.store.read import StoreError, code_tables
+from gearsweep.store.read import StoreError, code_tables, row_group_names
 
 
 class StoreWriteError(StoreError):
@@ -364,18 +364,11 @@ class StoreWriter:
 
 def _row_groups(f: h5py.File) -> dict[str, GroupSpec]:
     """{path: spec} of every group of rows under /sweep (sweep lines) and /map (maps)."""
-    out: dict[str, GroupSpec] = {}
-    for top, spec in (("sweep", SWEEP_LINE), ("map", MAP)):
-        group = f.get(top)
-        if not isinstance(group, h5py.Group):
-            continue
-
-        def visit(name: str, obj: Any, top: str = top, spec: GroupSpec = spec) -> None:
-            if isinstance(obj, h5py.Group) and "done" in obj:
-                out[f"{top}/{name}"] = spec
-
-        group.visititems(visit)
-    return out
+    return {
+        f"{top}/{name}": spec
+        for top, spec in (("sweep", SWEEP_LINE), ("map", MAP))
+        for name in row_group_names(f, top)
+    }
 
 
 def write_stochastic(f: h5py.File, record: Any) -> None:
