@@ -8,7 +8,7 @@ STAMP_DEV := $(VENV)/.installed-dev
 CONFIG ?= configs/sbg_backlash.yaml
 JOBS ?=
 
-.PHONY: run test test-slow bench lint plots clean
+.PHONY: run test test-slow bench lint plots reproduce clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -36,10 +36,31 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench.py
 	$(PY) benchmarks/bench_stochastic.py
 	$(PY) benchmarks/bench_size.py
+	$(PY) benchmarks/bench_models.py
 
 lint: $(STAMP_DEV)
 	$(VENV)/bin/ruff check gearsweep tests benchmarks
 	$(VENV)/bin/ruff format --check gearsweep tests benchmarks
+
+# Every seed study (docs/reproduction.md), its figures and tables, into results/reproduce/;
+# then the exact rigid-bearing check of the 8-DOF model. A run whose points partly failed
+# (exit 1: recorded in its store) does not stop the others; bad input (exit 2) does.
+REPRO := results/reproduce
+SEED_STUDIES := sbg_backlash sbg_backlash_d3_1 sbg_misalignment spur_3dof_frequency \
+	spur_3dof_backlash sbg_8dof_backlash checks/sbg_8dof_rigid checks/sbg_8dof_rigid_reduced
+
+reproduce: $(STAMP)
+	@mkdir -p $(REPRO)
+	@for s in $(SEED_STUDIES); do \
+		n=$$(basename $$s); echo "== $$s"; start=$$(date +%s); \
+		$(GS) run configs/$$s.yaml --out $(REPRO)/$$n.h5 --overwrite -q $(if $(JOBS),-j $(JOBS)); \
+		rc=$$?; [ $$rc -le 1 ] || exit $$rc; \
+		$(GS) plot $(REPRO)/$$n.h5 --out-dir $(REPRO)/$$n >/dev/null || exit 1; \
+		$(GS) table $(REPRO)/$$n.h5 > $(REPRO)/$$n.tables.md || exit 1; \
+		echo "   exit $$rc, $$(( $$(date +%s) - start )) s; figures in $(REPRO)/$$n/"; \
+	done
+	$(PY) configs/checks/compare_lle.py $(REPRO)/sbg_8dof_rigid.h5 \
+		$(REPRO)/sbg_8dof_rigid_reduced.h5 --tolerance 1e-3 --plot $(REPRO)/sbg_8dof_rigid_check.png
 
 plots: $(STAMP)
 	$(GS) plot

@@ -281,6 +281,8 @@ def plot(stores, fmt, kinds, list_kinds, out_dir) -> None:
 
 
 def _info_lines(reader) -> list[str]:
+    from gearsweep.solvers.status import is_failure
+
     h = reader.header()
     state = "complete" if h.complete else "INCOMPLETE"
     if h.partial:
@@ -307,7 +309,7 @@ def _info_lines(reader) -> list[str]:
         out.append(_info_map(m))
     points = reader.points()
     if points:
-        failed = sum(1 for p in points if p.done and p.status != 0)
+        failed = sum(1 for p in points if p.done and is_failure(p.status))
         done = sum(1 for p in points if p.done)
         out.append(f"points    {len(points)} kept time histories, {done} done, {failed} failed")
     sto = reader.stochastic()
@@ -342,10 +344,12 @@ def _info_line(line) -> str:
 
 
 def _info_map(m) -> str:
+    from gearsweep.solvers.status import is_failure
+
     done = m.done
     counts = _class_counts(m.motion[done])
     n_row, n_col = m.shape
-    failed = int((done & (m.status != 0)).sum())
+    failed = int((done & is_failure(m.status)).sum())
     return (
         f"map       {m.name}: {m.row_parameter} ({n_row} rows) x {m.parameter} ({n_col} "
         f"columns), {int(done.sum())} of {done.size} done, {failed} failed; {counts}"
@@ -443,7 +447,8 @@ def _model_lines(m) -> list[str]:
     out.append("")
     for p in m.parameters:
         default = "null" if p.default is None else p.default
-        out.append(f"{p.name}  [{p.unit}]  default {default}  ({p.kind})")
+        kind = f"choice: {', '.join(p.choices)}" if p.choices else p.kind
+        out.append(f"{p.name}  [{p.unit}]  default {default}  ({kind})")
         out.append(f"    {p.meaning}")
         out.append(f"    source: {p.source}")
     if m.physical is not None:

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gearsweep.analysis.classify import CHAOTIC, FAILED, PERIODIC
+from gearsweep.analysis.classify import CHAOTIC, DIVERGED, FAILED, PERIODIC
 from gearsweep.records import (
     CriticalCurveRecord,
     HistoryRecord,
@@ -32,6 +32,7 @@ from gearsweep.records import (
     QuadratureRecord,
     StochasticRecord,
 )
+from gearsweep.solvers.status import RUNAWAY
 from gearsweep.store import GroupInit, StoreWriter, partial_path
 from gearsweep.store.layout import KEPT_POINT, SCHEMA_VERSION, SWEEP_LINE
 
@@ -44,7 +45,8 @@ STATE_UNITS = ("-", "-")
 TIME_UNIT = "τ"
 LLE_UNIT = f"1/{TIME_UNIT}"
 #: status code and message of a synthetic failure
-FAIL_STATUS, FAIL_MESSAGE = 2, "state ran away: reduce solver.steps_per_period"
+FAIL_STATUS, FAIL_MESSAGE = 1, "state became non-finite: try more steps_per_period"
+DIVERGED_MESSAGE = "state exceeded the runaway limit (unbounded response)"
 #: chaos of the stochastic studies between these parameter values
 CHAOS = (0.968150, 1.045836)
 
@@ -62,19 +64,20 @@ def point_record(
     n_obs: int = 2,
     dim: int = 2,
 ) -> PointRecord:
-    """One computed row; a non-zero ``status`` gives a failed one (NaN results)."""
+    """One computed row; a non-zero ``status`` gives a failed one (NaN results), status 2
+    (RUNAWAY) a diverged one (motion class DIVERGED)."""
     lya = np.asarray(lyapunov, dtype=float)
     pts = np.zeros((1, n_obs)) if poincare is None else np.asarray(poincare, dtype=float)
     if status:
         return PointRecord(
             status=status,
-            status_message=FAIL_MESSAGE,
+            status_message=DIVERGED_MESSAGE if status == RUNAWAY else FAIL_MESSAGE,
             lyapunov=np.full(lya.size, np.nan),
             poincare=np.empty((0, n_obs)),
             rms=np.full(n_obs, np.nan),
             final_state=np.full(dim, np.nan),
             n_events=0,
-            motion=FAILED,
+            motion=DIVERGED if status == RUNAWAY else FAILED,
             period=0,
             forcing_period=math.nan,
             steps_per_period=0,
@@ -122,6 +125,7 @@ def synthetic_line(
     chaos: tuple[int, int] = (15, 25),
     failed: tuple[int, ...] = (),
     pending: tuple[int, ...] = (),
+    diverged: tuple[int, ...] = (),
     n_obs: int = 2,
     k: int = 2,
     seed: int = 0,
@@ -129,7 +133,8 @@ def synthetic_line(
 ) -> Line:
     """A line whose rows of sorted rank ``chaos[0] <= r < chaos[1]`` are chaotic (scattered
     samples, LLE ~ 0.05), period-1 below and period-2 above (LLE ~ -0.02); rows of rank in
-    ``failed`` failed, rows of rank in ``pending`` not computed. ``attrs`` are further
+    ``failed`` failed, rows of rank in ``diverged`` diverged (an unbounded response, status
+    RUNAWAY), rows of rank in ``pending`` not computed. ``attrs`` are further
     :class:`Line` fields (the first ``n_obs`` observables of the model by default)."""
     rng = np.random.default_rng(seed)
     values = np.asarray(values, dtype=float)
@@ -144,6 +149,8 @@ def synthetic_line(
             records.append(None)
         elif r in failed:
             records.append(point_record(lyapunov=np.zeros(k), status=FAIL_STATUS, n_obs=n_obs))
+        elif r in diverged:
+            records.append(point_record(lyapunov=np.zeros(k), status=RUNAWAY, n_obs=n_obs))
         elif chaos[0] <= r < chaos[1]:
             pts = rng.normal(v, 0.3, size=(samples, n_obs))
             records.append(point_record(CHAOTIC, 0, 0.05 + 0.01 * rng.random(k), pts, n_obs=n_obs))

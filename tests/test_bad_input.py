@@ -65,7 +65,7 @@ CASES = [
     case("study-hidden", "study: .hidden\nmodel: {name: sbg_mesh}\n", "study", "'.hidden'"),
     case("study-slash", "study: a/b\nmodel: {name: sbg_mesh}\n", "study", "'a/b'"),
     case("study-too-long", f"study: {'x' * 101}\nmodel: {{name: sbg_mesh}}\n", "study", "'xxx"),
-    case("model-a-string", "study: bad\nmodel: sbg_mesh\n", "model", "'sbg_mesh'", "sbg_mesh)"),
+    case("model-a-string", "study: bad\nmodel: sbg_mesh\n", "model", "'sbg_mesh'", "sbg_mesh, "),
     case("model-unknown", "study: bad\nmodel: {name: spur_gear}\n", "model.name", "'spur_gear'"),
     case("model-params-list", HEAD + "  params: [1, 2]\n", "model.params", "[1, 2]"),
     case(

@@ -79,7 +79,7 @@ def test_run_exit_1_when_points_fail(tmp_path):
     p = tmp_path / "fail.yaml"
     p.write_text(
         STUDY.replace("parameter: backlash", "parameter: force_mean")
-        .replace("values: {start: 0.0, stop: 2.0, num: 5}", "values: [0.5, 1.0e12]")
+        .replace("values: {start: 0.0, stop: 2.0, num: 5}", "values: [0.5, 1.0e308]")
         .replace("direction: both", "direction: independent")
     )
     out = tmp_path / "fail.h5"

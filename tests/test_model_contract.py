@@ -13,8 +13,8 @@ import itertools
 import numpy as np
 import pytest
 
-from gearsweep.models import get_model, model_names
-from gearsweep.models.base import HARMONICS, SCALAR, TABLE, Model
+from gearsweep.models import get_model, model_names, registry_module
+from gearsweep.models.base import CHOICE, HARMONICS, SCALAR, TABLE, Model
 
 NAMES = model_names()
 FUNCTIONS = ("excitation", "rhs", "jacobian", "switching", "observables")
@@ -46,7 +46,10 @@ def test_sizes_declared_once(model):
 
     mod = _module(model)
     assert model.name in NAMES and get_model(model.name) is model
-    assert mod.MODEL is model
+    # MODEL lives in the registered module; the numba functions in Model.module (the same
+    # module, or another model's when this one is a new parameter table for its equations)
+    assert importlib.import_module(registry_module(model.name)).MODEL is model
+    assert mod.MODEL is model or registry_module(model.name) != model.module
     assert model.contract_errors() == []
     for const in ("DIM", "N_EXCITATION", "N_SWITCH", "N_OBSERVABLES"):
         assert not hasattr(mod, const), f"{const} is declared in the Model, not the module"
@@ -72,7 +75,8 @@ def test_parameter_table_documented(model):
         for attr in ("name", "meaning", "unit", "source"):
             value = getattr(par, attr)
             assert isinstance(value, str) and value.strip(), f"{par.name}.{attr} is empty"
-        assert par.kind in (SCALAR, HARMONICS, TABLE), par.name
+        assert par.kind in (SCALAR, HARMONICS, TABLE, CHOICE), par.name
+        assert (par.kind == CHOICE) == bool(par.choices), par.name
         if par.minimum is not None and par.maximum is not None:
             assert par.minimum <= par.maximum, par.name
     assert set(model.scalar_parameter_names()) <= set(names)

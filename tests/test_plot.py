@@ -478,3 +478,47 @@ def test_phase_failed_and_pending_points(tmp_path):
     fig = phase_mod.figure(points[1], "other", ["backlash = 0.7"])
     assert f"failed: {FAIL_MESSAGE}" in fig.get_suptitle()
     assert any("no finite samples" in t.get_text() for t in fig.axes[0].texts)
+
+
+def test_diverged_points_are_marked_apart_from_failures(tmp_path):
+    """A row whose response grew without bound (status RUNAWAY, motion "diverged") is a
+    result: counted as diverged, not failed, marked by its own triangle on the bifurcation
+    figures, and left out of the lines (its samples and RMS are not drawn)."""
+    from gearsweep.plot import bifurcation_classes as classes_mod
+
+    v = _values()
+    lines = [synthetic_line("forward", v, diverged=(FAILED_RANK,), seed=1)]
+    sweep = _sweep(write_store(tmp_path / "div.h5", lines=lines))
+    assert sweep.n_failed == 0 and sweep.n_diverged == 1
+    assert "1 diverged point" in sweep.title() and "failed" not in sweep.title()
+    fig = bif_mod.figure(sweep, 0)
+    assert _legend(fig)[-1] == "diverged (1)" and "failed (1)" not in _legend(fig)
+    diverged_value = 0.5 + FAILED_RANK * STEP
+    assert not np.isclose(fig.axes[0].lines[0].get_xdata(), diverged_value).any()
+    fig = classes_mod.figure(sweep, 0, sweep.lines)
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "diverged (1)" in labels and not any(t.startswith("failed") for t in labels)
+    x, y = rms_mod.row_series(sweep.lines[0], sweep.lines[0].rms[:, 0])
+    assert np.isnan(y[np.isclose(x, diverged_value)]).all()
+
+
+def test_robust_range_cuts_a_few_far_values(tmp_path):
+    """A response that grows towards divergence near one point must not squash the rest of
+    the diagram: the axis keeps the bulk of the samples and says how many lie beyond."""
+    import matplotlib.pyplot as plt
+
+    from gearsweep.plot.layers import robust_ylim
+
+    fig, ax = plt.subplots()
+    bulk = np.linspace(0.0, 5.0, 1000)
+    ax.plot(np.r_[bulk, 6000.0], ".")
+    assert robust_ylim(ax, np.r_[bulk, 6000.0]) == 1
+    lo, hi = ax.get_ylim()
+    assert lo < 0.02 and 4.98 < hi < 6.0
+    assert "1 value beyond the axis (to 6e+03)" in [t.get_text() for t in ax.texts]
+    fig2, ax2 = plt.subplots()
+    ax2.plot(bulk, ".")
+    before = ax2.get_ylim()
+    assert robust_ylim(ax2, bulk) == 0 and ax2.get_ylim() == before
+    plt.close(fig)
+    plt.close(fig2)

@@ -2,8 +2,10 @@
 
 Motion classification: period-k from the recurrence of the stroboscopic samples
 within a tolerance, chaos from a positive largest Lyapunov exponent, quasi-periodic where the
-exponent is ~0 and no period is found. The largest exponent of a forced periodic orbit is
-negative, not zero (time is not a state), so a periodic point is recognised by its samples.
+exponent is ~0 and no period is found, diverged where the response grew without bound (the
+kernel's RUNAWAY status: a result about the model, not a numerical failure). The largest
+exponent of a forced periodic orbit is negative, not zero (time is not a state), so a periodic
+point is recognised by its samples.
 """
 
 from __future__ import annotations
@@ -12,11 +14,14 @@ import json
 
 import numpy as np
 
+from gearsweep.solvers.status import RUNAWAY
+
 FAILED = 0
 PERIODIC = 1
 QUASI_PERIODIC = 2
 CHAOTIC = 3
 UNCLASSIFIED = 4
+DIVERGED = 5
 
 MOTION_NAMES = {
     FAILED: "failed",
@@ -24,6 +29,7 @@ MOTION_NAMES = {
     QUASI_PERIODIC: "quasi_periodic",
     CHAOTIC: "chaotic",
     UNCLASSIFIED: "unclassified",
+    DIVERGED: "diverged",
 }
 MOTION_CODES_JSON = json.dumps({str(k): v for k, v in MOTION_NAMES.items()})
 
@@ -86,8 +92,11 @@ def classify(
     ``lle`` is the largest Lyapunov exponent per unit time (NaN when not computed). A periodic
     recurrence wins over the exponent; without one, LLE > tolerance is chaotic, |LLE| <=
     tolerance quasi-periodic, and a negative LLE without a detected period (a period above
-    ``max_period`` or a slow transient) is left unclassified.
+    ``max_period`` or a slow transient) is left unclassified. A point whose state grew past
+    the runaway limit (status RUNAWAY) is diverged; any other status is a failure.
     """
+    if status == RUNAWAY:
+        return DIVERGED, 0
     if status != 0:
         return FAILED, 0
     k = detect_period(samples, period_tolerance, max_period)

@@ -30,7 +30,7 @@ from gearsweep.config._messages import (
 )
 from gearsweep.config.grid import Grid
 from gearsweep.models import get_model
-from gearsweep.models.base import HARMONICS, TABLE, Model, Parameter
+from gearsweep.models.base import CHOICE, HARMONICS, TABLE, Model, Parameter
 
 GRID_KEYS = ("start", "stop", "num")
 #: the most points any one grid may have
@@ -368,6 +368,8 @@ def check_param(ctx: Ctx, param: Parameter, value: Any, path: KeyPath) -> Any:
         raise ctx.error(path, f"{param.name} {reason}", value)
     if value is None:
         return None
+    if param.kind == CHOICE:
+        return str(value)
     if param.kind in (HARMONICS, TABLE):
         return tuple((float(a), float(phi)) for a, phi in value)
     return float(value)

@@ -15,7 +15,7 @@ from gearsweep.config._messages import Ctx, KeyPath, _did_you_mean
 from gearsweep.config._schema import REQUIRED, key, section
 from gearsweep.config.params import Params
 from gearsweep.models import ModelLoadError, canonical_name, get_model, is_plugin_spec, model_names
-from gearsweep.models.base import HARMONICS, TABLE
+from gearsweep.models.base import CHOICE, HARMONICS, TABLE
 
 
 def _registered() -> str:
@@ -129,6 +129,20 @@ class Physical(Check):
         return "mapping of the model's physical inputs (tables below), or `null` for none"
 
 
+def convert_physical(ctx: Ctx, model, physical: dict, path: KeyPath) -> dict[str, Any]:
+    """The dimensionless parameters ``model.physical.convert`` makes of the physical inputs
+    ``physical`` (validated, defaults filled), each checked by its parameter's rule; errors
+    name ``path`` (where the physical inputs were given)."""
+    try:
+        converted = model.physical.convert(physical)
+    except (ArithmeticError, ValueError, TypeError) as exc:
+        raise ctx.error(path, f"the conversion failed: {exc}", physical) from None
+    return {
+        name: check_param(ctx, model.parameter(name), item, path + (f"->{name}",))
+        for name, item in converted.items()
+    }
+
+
 class ModelParams(Check):
     """The model's parameters: given ones checked, the rest from the model's defaults; those
     a ``model.physical`` conversion produces come from it."""
@@ -154,21 +168,12 @@ class ModelParams(Check):
                     "give it in one place only",
                     given[both[0]],
                 )
-            try:
-                converted = model.physical.convert(physical.as_dict())
-            except (ArithmeticError, ValueError, TypeError) as exc:
-                raise ctx.error(
-                    ("model", "physical"), f"the conversion failed: {exc}", physical.as_dict()
-                ) from None
-            for name, item in converted.items():
-                filled[name] = check_param(
-                    ctx, model.parameter(name), item, ("model", "physical", f"->{name}")
-                )
+            filled.update(convert_physical(ctx, model, physical.as_dict(), ("model", "physical")))
         params = Params(
             {
                 p.name: (
                     filled[p.name]
-                    if p.kind in (HARMONICS, TABLE) or filled[p.name] is None
+                    if p.kind in (HARMONICS, TABLE, CHOICE) or filled[p.name] is None
                     else float(filled[p.name])
                 )
                 for p in model.parameters

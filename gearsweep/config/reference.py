@@ -14,7 +14,7 @@ from gearsweep.config._messages import KeyPath, _fmt
 from gearsweep.config._schema import key_specs, subsection
 from gearsweep.config.study import Study
 from gearsweep.models import get_model, model_names
-from gearsweep.models.base import HARMONICS, TABLE, Parameter
+from gearsweep.models.base import CHOICE, HARMONICS, TABLE, Parameter
 
 _HEADER = ("| key | default | valid | meaning |", "|---|---|---|---|")
 
@@ -50,6 +50,8 @@ def _section_table(path: KeyPath, cls: type) -> list[str]:
 
 
 def _parameter_valid(p: Parameter) -> str:
+    if p.kind == CHOICE:
+        return "one of " + ", ".join(f"`{c}`" for c in p.choices)
     if p.kind == HARMONICS:
         return "list of `[amplitude, phase_rad]` pairs (`[]` for none)"
     if p.kind == TABLE:

@@ -9,7 +9,7 @@ for a map, whose rows are the values of ``map.parameter`` and whose columns are 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from gearsweep.config._checks import (
@@ -27,8 +27,10 @@ from gearsweep.config._checks import (
 from gearsweep.config._messages import Ctx, KeyPath, _type_name
 from gearsweep.config._schema import REQUIRED, Section, key, section
 from gearsweep.config.grid import Grid
+from gearsweep.config.model import convert_physical, read_table
 from gearsweep.config.params import Params
 from gearsweep.config.solver import SOLVER_SWEEPABLE, sweep_check
+from gearsweep.models.base import TABLE
 
 DIRECTIONS = ("independent", "forward", "backward", "both")
 #: longest case name (it names a store group and figure legends)
@@ -53,18 +55,37 @@ class SweepValues(Check):
 
 @dataclass(frozen=True)
 class Case:
-    """One named case: model parameters that replace ``model.params`` on its lines."""
+    """One named case: model parameters that replace ``model.params`` on its lines.
+
+    ``overrides`` are the dimensionless model parameters the case sets (what its lines run
+    with, including those converted from its physical inputs); ``physical`` the physical
+    inputs it sets (``model.physical`` keys, converted on top of the study's own)."""
 
     name: str
     overrides: Params
+    physical: Params = field(default_factory=lambda: Params({}))
+    written: tuple[str, ...] | None = None
 
     def to_yaml(self) -> dict:
-        return {"name": self.name, **self.overrides.to_yaml()}
+        """The case as the study file gives it (its own parameters and physical inputs)."""
+        own = self.overrides.to_yaml()
+        if self.written is not None:
+            own = {k: v for k, v in own.items() if k in self.written}
+        return {"name": self.name, **own, **self.physical.to_yaml()}
+
+    def record(self) -> dict:
+        """What the store keeps of the case (attribute ``case_overrides``): the parameters it
+        runs with, and its physical inputs as ``physical.<name>``."""
+        out = dict(self.overrides.as_dict())
+        out.update({f"physical.{k}": v for k, v in self.physical.as_dict().items()})
+        return out
 
 
 class Cases(Check):
-    """A list of ``{name: ..., <parameter>: <value>, ...}`` mappings (scalar model parameters
-    other than the swept ones), names unique."""
+    """A list of ``{name: ..., <parameter>: <value>, ...}`` mappings, names unique. A case may
+    set any model parameter other than the swept ones (numbers, harmonics, sampled tables
+    given as ``{file: ...}`` relative to the study file, variants) and, when the study gives
+    ``model.physical``, physical inputs, which are converted with the study's others."""
 
     def __call__(self, ctx: Ctx, value: Any, path: KeyPath, scope: Scope) -> tuple[Case, ...]:
         if not isinstance(value, list | tuple) or not value:
@@ -76,20 +97,29 @@ class Cases(Check):
             )
         model = scope.model()
         params = scope.params()
+        study_physical = scope.lookup("model").physical
+        physical_names = (
+            [p.name for p in model.physical.parameters] if study_physical is not None else []
+        )
         swept = {scope.fields.get("parameter")}
         if scope.fields.get("map") is not None:
             swept.add(scope.fields["map"].parameter)
-        scalars = model.scalar_parameter_names()
         cases: list[Case] = []
         for i, item in enumerate(value):
             ipath = path + (i,)
             given = check_mapping(
-                ctx, item, ipath, ["name", *scalars], required=("name",), nullable=False
+                ctx,
+                item,
+                ipath,
+                ["name", *model.parameter_names, *physical_names],
+                required=("name",),
+                nullable=False,
             )
             name = _case_name(ctx, given["name"], ipath + ("name",))
             if any(c.name == name for c in cases):
                 raise ctx.error(ipath + ("name",), "names a case twice: names must differ", name)
-            overrides = {}
+            overrides: dict[str, Any] = {}
+            physical: dict[str, Any] = {}
             for pname, v in given.items():
                 if pname == "name":
                     continue
@@ -99,11 +129,30 @@ class Cases(Check):
                         f"`{pname}` is swept by this study; a case sets other parameters",
                         v,
                     )
-                overrides[pname] = check_param(ctx, model.parameter(pname), v, ipath + (pname,))
+                if pname in physical_names:
+                    physical[pname] = check_param(
+                        ctx, model.physical.parameter(pname), v, ipath + (pname,)
+                    )
+                    continue
+                if study_physical is not None and pname in model.physical.produces:
+                    raise ctx.error(
+                        ipath + (pname,),
+                        f"{pname} comes from model.physical (converted from physical units); "
+                        "set the physical inputs it is converted from in the case instead",
+                        v,
+                    )
+                param = model.parameter(pname)
+                if param.kind == TABLE:
+                    v = read_table(ctx, v, ipath + (pname,))
+                overrides[pname] = check_param(ctx, param, v, ipath + (pname,))
+            written = tuple(overrides)
+            if physical:
+                merged = {**study_physical.as_dict(), **physical}
+                overrides.update(convert_physical(ctx, model, merged, ipath))
             message = model.cross_check({**params, **overrides})
             if message:
                 raise ctx.error(ipath, message, item)
-            cases.append(Case(name, Params(overrides)))
+            cases.append(Case(name, Params(overrides), Params(physical), written))
         return tuple(cases)
 
     def describe(self) -> str:

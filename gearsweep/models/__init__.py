@@ -13,6 +13,9 @@ from gearsweep.models.plugins import ModelLoadError, canonical_name, is_plugin_s
 #: registry key -> module path; modules are imported on first use (numba import is slow)
 _MODULES = {
     "sbg_mesh": "gearsweep.models.sbg_mesh",
+    "sbg_8dof": "gearsweep.models.sbg_8dof",
+    "sbg_torsional": "gearsweep.models.sbg_torsional",
+    "spur_3dof": "gearsweep.models.spur_3dof",
 }
 #: canonical plug-in name -> its Model (loaded once per process)
 _PLUGINS: dict[str, Model] = {}
@@ -26,6 +29,13 @@ def register_model(name: str, module: str) -> None:
 
 def unregister_model(name: str) -> None:
     _MODULES.pop(name, None)
+
+
+def registry_module(name: str) -> str:
+    """The dotted path of the module that defines the registered model ``name``'s ``MODEL``
+    (its numba functions may live in another: ``Model.module``, e.g. a model that gives other
+    equations' parameters a new table)."""
+    return _MODULES[name]
 
 
 def model_names() -> list[str]:
@@ -53,5 +63,6 @@ __all__ = [
     "is_plugin_spec",
     "model_names",
     "register_model",
+    "registry_module",
     "unregister_model",
 ]

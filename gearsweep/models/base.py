@@ -54,6 +54,8 @@ SCALAR = "scalar"
 HARMONICS = "harmonics"
 #: a table sampled over one period, read from a CSV file named in the study file
 TABLE = "table"
+#: one of a fixed set of names (a model variant, e.g. ``coupling: seed_literal``)
+CHOICE = "choice"
 
 #: switching-surface kinds
 KINK = "kink"
@@ -73,13 +75,16 @@ class Parameter:
     unit : "-" for dimensionless
     default : value used when the study file omits the key (``None`` = derived or unset)
     source : paper and equation the parameter comes from
-    kind : ``"scalar"`` (float or null), ``"harmonics"`` (list of ``[amplitude, phase_rad]``)
-        or ``"table"`` (samples ``[phase, value]`` over one period, phase in [0, 1); the study
-        file gives ``{file: samples.csv}`` relative to itself, or the pairs inline)
+    kind : ``"scalar"`` (float or null), ``"harmonics"`` (list of ``[amplitude, phase_rad]``),
+        ``"table"`` (samples ``[phase, value]`` over one period, phase in [0, 1); the study
+        file gives ``{file: samples.csv}`` relative to itself, or the pairs inline) or
+        ``"choice"`` (one of the names in ``choices``: a model variant; ``pack`` receives the
+        name as a string)
     minimum, maximum : inclusive bounds for scalars (``None`` = unbounded)
     exclusive_minimum : if True, ``minimum`` itself is not allowed
     nullable : whether ``null`` is a valid value
     symbol : the symbol used in figures and tables (e.g. "b", "ζh")
+    choices : the valid names of a ``"choice"`` parameter (the default among them)
     """
 
     name: str
@@ -93,9 +98,16 @@ class Parameter:
     exclusive_minimum: bool = False
     nullable: bool = False
     symbol: str = ""
+    choices: tuple[str, ...] = ()
 
     def check(self, value: Any) -> str | None:
         """Return None if ``value`` is valid, else a short reason (used in error messages)."""
+        if self.kind == CHOICE:
+            if value is None and self.nullable:
+                return None
+            if not isinstance(value, str) or value not in self.choices:
+                return f"must be one of {', '.join(self.choices)}"
+            return None
         if value is None:
             return None if self.nullable else "must be a number, not null"
         if self.kind == TABLE:

@@ -38,11 +38,13 @@ from gearsweep.plot.layers import (
     plot_rows,
     plural,
     poincare_dots,
+    robust_ylim,
     safe_filename,
     save_figure,
     shade,
     style,
     sweep_chaos,
+    sweep_poincare_values,
 )
 from gearsweep.plot.motion_classes import class_handles, disagree, key_color, line_keys
 from gearsweep.store import LineData, StoreReader
@@ -166,6 +168,7 @@ def figure(sweep: Sweep, index: int = 0) -> Figure:
             axes = [ax_bif]
         handles = line_handles(sweep) + shade(axes, sweep_chaos(sweep))
         poincare_dots(ax_bif, sweep, index)
+        robust_ylim(ax_bif, sweep_poincare_values(sweep.lines, index))
         ax_bif.set_ylabel(sweep.observable_label(index))
         if ax_lle is not None:
             plot_rows(ax_lle, sweep, lambda ln: ln.lle if ln.lyapunov.shape[1] else None)

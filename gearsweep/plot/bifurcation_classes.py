@@ -24,12 +24,15 @@ from gearsweep.plot.layers import (
     dot_size,
     figure_legend,
     legend_columns,
+    mark_diverged,
     mark_failed,
     new_figure,
+    robust_ylim,
     safe_filename,
     save_figure,
     set_xrange,
     style,
+    sweep_poincare_values,
 )
 from gearsweep.plot.motion_classes import class_handles, key_color, legend_order, line_keys
 from gearsweep.store import LineData, StoreReader
@@ -100,13 +103,20 @@ def figure(sweep: Sweep, index: int = 0, lines: list[LineData] | None = None) ->
         for ax, line in zip(axes, lines, strict=False):
             keys += class_dots(ax, line, index, ms)
             ax.set_title(line.label, loc="left", fontsize="medium")
-        # after every panel has its data: room for the failed markers, made once (shared y)
+        # after every panel has its data: the bulk of the samples (shared y), then room for the
+        # failed markers, made once
+        robust_ylim(axes, sweep_poincare_values(lines, index))
         base = axes[0].get_ylim()
+        diverged: list = []
+        n_diverged = 0
         for ax, line in zip(axes, lines, strict=False):
             if line.failed.any():
                 failed = mark_failed(ax, line.values[line.failed])
                 n_failed += int(line.failed.sum())
                 ax.set_ylim(base)
+            if line.diverged.any():  # unbounded responses: triangles along the top
+                diverged = mark_diverged(ax, line.values[line.diverged])
+                n_diverged += int(line.diverged.sum())
         if n_failed:
             lo, hi = base
             axes[0].set_ylim(lo - 0.07 * (hi - lo), hi)
@@ -120,6 +130,9 @@ def figure(sweep: Sweep, index: int = 0, lines: list[LineData] | None = None) ->
         if failed:  # one entry for the crosses of every panel
             failed[0].set_label(f"failed ({n_failed})")
             handles += failed[:1]
+        if diverged:
+            diverged[0].set_label(f"diverged ({n_diverged})")
+            handles += diverged[:1]
         ncols = len(handles) if len(handles) <= 6 else -(-len(handles) // 2)
         figure_legend(fig, handles, legend_columns(fig, [h.get_label() for h in handles], ncols))
     return fig

@@ -90,6 +90,7 @@ STYLE = {
 
 _NO_UNITS = {"", "1", "-", "none", "dimensionless", "nondimensional"}
 _FAILED_MARK = {"ls": "none", "marker": "x", "ms": 4.5, "mew": 1.1, "color": FAILED_COLOR}
+_DIVERGED_MARK = {"ls": "none", "marker": "^", "ms": 4.5, "mew": 0, "color": "#111111"}
 _GREEK = (
     "alpha beta gamma delta epsilon zeta eta theta iota kappa lambda mu nu xi omicron pi rho "
     "sigma tau upsilon phi chi psi omega"
@@ -399,6 +400,10 @@ class Sweep:
         return int(sum(ln.failed.sum() for ln in self.lines))
 
     @property
+    def n_diverged(self) -> int:
+        return int(sum(ln.diverged.sum() for ln in self.lines))
+
+    @property
     def n_pending(self) -> int:
         return int(sum((~ln.done).sum() for ln in self.lines))
 
@@ -445,10 +450,12 @@ class Sweep:
         return with_units(LLE_LABEL, self.first.lle_unit)
 
     def title(self) -> str:
-        """'study — model (n failed points, k of n points pending)'."""
+        """'study — model (n failed points, m diverged points, k of n points pending)'."""
         notes = []
         if self.n_failed:
             notes.append(f"{plural(self.n_failed, 'failed point')}")
+        if self.n_diverged:
+            notes.append(f"{plural(self.n_diverged, 'diverged point')}")
         if self.n_pending:
             notes.append(f"{self.n_pending} of {plural(self.n_rows, 'point')} pending")
         return figure_title(self.study, self.model, notes)
@@ -462,16 +469,17 @@ def poincare_points(line: LineData, index: int) -> tuple[np.ndarray, np.ndarray]
     """(parameter, sample) pairs of observable ``index`` at the computed, not failed rows."""
     y = np.asarray(line.poincare[:, :, index], dtype=float)
     x = np.broadcast_to(line.values[:, None], y.shape)
-    shown = line.done & ~line.failed
+    shown = line.done & (line.status == 0)
     keep = np.isfinite(y) & np.isfinite(x) & shown[:, None]
     return x[keep], y[keep]
 
 
 def row_series(line: LineData, data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(values, data) sorted by value, NaN at failed and pending rows (gaps in lines)."""
+    """(values, data) sorted by value, NaN at failed, diverged and pending rows (gaps in
+    lines)."""
     o = line.order
     y = np.asarray(data, dtype=float).copy()
-    y[~line.done | line.failed] = np.nan
+    y[~line.done | (line.status != 0)] = np.nan
     return line.values[o], y[o]
 
 
@@ -497,6 +505,58 @@ def dot_size(sweep: Sweep) -> float:
     ms = float(np.clip(0.6 * column_pt, 0.4, 2.0))
     per_column = max((ln.poincare.shape[1] for ln in sweep.lines), default=0)
     return min(ms, 0.6) if per_column > 200 else ms
+
+
+#: quantiles of the data that bound the axis of :func:`robust_ylim`
+ROBUST_QUANTILES = (0.002, 0.998)
+#: the axis is cut to the robust range only when the full range is this many times wider
+ROBUST_FACTOR = 10.0
+
+
+def robust_ylim(axes, data) -> int:
+    """Cut the y range of ``axes`` (one axis or a list sharing a scale) to the bulk of
+    ``data`` when a few values lie far outside it (e.g. a response growing towards
+    divergence near a point that diverged): to the 0.2–99.8 % quantiles, padded, when the full
+    range is more than ten times wider. A grey note in the first axis says how many values lie
+    beyond and how far. Returns the number of values beyond (0: nothing changed)."""
+    axes = list(axes) if isinstance(axes, list | tuple) else [axes]
+    y = np.asarray(data, dtype=float).ravel()
+    y = y[np.isfinite(y)]
+    if y.size < 20:
+        return 0
+    lo, hi = np.quantile(y, ROBUST_QUANTILES)
+    full = float(y.max() - y.min())
+    span = max(float(hi - lo), 1e-12 * max(1.0, abs(float(hi))))
+    if full <= ROBUST_FACTOR * span:
+        return 0
+    pad = 0.08 * span
+    lo, hi = lo - pad, hi + pad
+    beyond = int(((y < lo) | (y > hi)).sum())
+    for ax in axes:
+        ax.set_ylim(lo, hi)
+    far = y[np.argmax(np.abs(y - 0.5 * (lo + hi)))]
+    axes[0].text(
+        0.995,
+        0.97,
+        f"{beyond} value{'s' if beyond != 1 else ''} beyond the axis (to {far:.3g})",
+        transform=axes[0].transAxes,
+        ha="right",
+        va="top",
+        fontsize="x-small",
+        color="0.35",
+        zorder=6,
+    )
+    return beyond
+
+
+def sweep_poincare_values(lines: list[LineData], index: int) -> np.ndarray:
+    """Every Poincaré sample of observable ``index`` the sweep figures draw of ``lines``."""
+    parts = [
+        poincare_points(line, index)[1]
+        for line in lines
+        if line.poincare.shape[1] and index < line.poincare.shape[2]
+    ]
+    return np.concatenate(parts) if parts else np.empty(0)
 
 
 def poincare_dots(ax, sweep: Sweep, index: int, scale: float = 1.0) -> None:
@@ -718,9 +778,32 @@ def mark_failed(ax, xs: np.ndarray) -> list:
     return [Line2D([], [], label=f"failed ({xs.size})", **_FAILED_MARK)]
 
 
+def mark_diverged(ax, xs: np.ndarray) -> list:
+    """Black triangles at the top of ``ax`` at the parameter values ``xs`` of points whose
+    response grew without bound; returns the legend handle 'diverged (n)'."""
+    xs = np.asarray(xs, dtype=float).ravel()
+    xs = xs[np.isfinite(xs)]
+    if xs.size == 0:
+        return []
+    ax.plot(
+        xs,
+        np.full(xs.shape, 0.97),
+        transform=ax.get_xaxis_transform(),
+        clip_on=False,
+        zorder=5,
+        **_DIVERGED_MARK,
+    )
+    return [Line2D([], [], label=f"diverged ({xs.size})", **_DIVERGED_MARK)]
+
+
 def failed_values(sweep: Sweep) -> np.ndarray:
     """Parameter values of the failed rows of every line."""
     return np.concatenate([ln.values[ln.failed] for ln in sweep.lines])
+
+
+def diverged_values(sweep: Sweep) -> np.ndarray:
+    """Parameter values of the diverged rows (unbounded response) of every line."""
+    return np.concatenate([ln.values[ln.diverged] for ln in sweep.lines])
 
 
 def set_xrange(ax, *arrays: np.ndarray | None) -> None:
@@ -788,6 +871,7 @@ def finish_sweep(fig: Figure, bottom, sweep: Sweep, handles: list) -> None:
     """The common end of a figure vs the swept parameter: failed markers on the ``bottom``
     axis, its x label and range (the whole grid), the title and the legend."""
     handles = handles + mark_failed(bottom, failed_values(sweep))
+    handles = handles + mark_diverged(bottom, diverged_values(sweep))
     bottom.set_xlabel(sweep.xlabel)
     set_xrange(bottom, sweep.values())
     fig.suptitle(sweep.title())

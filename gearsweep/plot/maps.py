@@ -65,6 +65,7 @@ from gearsweep.plot.motion_classes import (
     key_label,
     legend_order,
 )
+from gearsweep.solvers.status import is_failure
 from gearsweep.store import StoreReader
 from gearsweep.store.read import MapData
 
@@ -132,7 +133,7 @@ class MapGrid:
 
     @property
     def failed(self) -> np.ndarray:
-        return self.done & (self.grid("status") != 0)
+        return self.done & is_failure(self.grid("status"))
 
     @property
     def ok(self) -> np.ndarray:

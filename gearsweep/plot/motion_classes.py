@@ -1,6 +1,6 @@
 """Motion classes in figures: one key, colour and label per class (period-k, quasi-periodic,
-chaotic, failed), shared by the class-coloured bifurcation diagrams, the class strips under
-the LLE curves and the class maps of two-parameter studies.
+chaotic, diverged, failed), shared by the class-coloured bifurcation diagrams, the class
+strips under the LLE curves and the class maps of two-parameter studies.
 
 The classes come from :func:`gearsweep.analysis.classify.classify` (the one definition of
 chaos: no period found and LLE above ``analysis.classify.lle_zero_tolerance``).
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gearsweep.analysis.classify import CHAOTIC, FAILED, PERIODIC, QUASI_PERIODIC
+from gearsweep.analysis.classify import CHAOTIC, DIVERGED, FAILED, PERIODIC, QUASI_PERIODIC
 
 #: colours of period-1, -2, -3, … (colour-blind friendly, distinct in greyscale order)
 PERIOD_COLORS = (
@@ -29,6 +29,7 @@ LONG_PERIOD_COLOR = "#f5b97a"
 QUASI_PERIODIC_COLOR = "#ff7f0e"
 CHAOTIC_COLOR = "#9d2bb5"
 FAILED_COLOR = "#d62728"
+DIVERGED_COLOR = "#111111"
 PENDING_COLOR = "#ffffff"
 UNCLASSIFIED_COLOR = "#c7c7c7"
 
@@ -38,7 +39,8 @@ PENDING = -1
 
 def class_key(motion, period) -> np.ndarray:
     """(…) int class keys: k ≥ 1 period-k (periods ≥ :data:`LONG_PERIOD` share
-    ``LONG_PERIOD``), 0 failed, -2 quasi-periodic, -3 chaotic, -4 unclassified."""
+    ``LONG_PERIOD``), 0 failed, -2 quasi-periodic, -3 chaotic, -4 unclassified, -5 diverged
+    (an unbounded response)."""
     motion = np.asarray(motion)
     period = np.asarray(period)
     key = np.full(np.broadcast(motion, period).shape, -4, dtype=int)
@@ -49,6 +51,7 @@ def class_key(motion, period) -> np.ndarray:
     key[motion == QUASI_PERIODIC] = -2
     key[motion == CHAOTIC] = -3
     key[motion == FAILED] = 0
+    key[motion == DIVERGED] = -5
     return key
 
 
@@ -61,6 +64,7 @@ def key_color(key: int) -> str:
         0: FAILED_COLOR,
         -2: QUASI_PERIODIC_COLOR,
         -3: CHAOTIC_COLOR,
+        -5: DIVERGED_COLOR,
         PENDING: PENDING_COLOR,
     }.get(key, UNCLASSIFIED_COLOR)
 
@@ -74,16 +78,17 @@ def key_label(key: int) -> str:
         0: "failed",
         -2: "quasi-periodic",
         -3: "chaotic",
+        -5: "diverged (unbounded)",
         PENDING: "not computed",
     }.get(key, "unclassified")
 
 
 def legend_order(keys) -> list[int]:
     """The distinct keys in legend order: period-1, -2, …, quasi-periodic, chaotic,
-    unclassified, failed, not computed."""
+    unclassified, diverged, failed, not computed."""
     present = sorted({int(k) for k in np.ravel(keys)})
     periods = [k for k in present if k >= 1]
-    rest = [k for k in (-2, -3, -4, 0, PENDING) if k in present]
+    rest = [k for k in (-2, -3, -4, -5, 0, PENDING) if k in present]
     return periods + rest
 
 

@@ -21,6 +21,8 @@ from gearsweep.plot.layers import (
     line_handles,
     new_figure,
     plot_rows,
+    robust_ylim,
+    row_series,
     save_figure,
     shade,
     style,
@@ -40,6 +42,9 @@ def figure(sweep: Sweep) -> Figure:
         handles = line_handles(sweep) + shade(axes, sweep_chaos(sweep))
         for i, ax in enumerate(axes):
             plot_rows(ax, sweep, lambda ln, i=i: ln.rms[:, i] if i < ln.rms.shape[1] else None)
+            robust_ylim(
+                ax, [row_series(ln, ln.rms[:, i])[1] for ln in sweep.lines if i < ln.rms.shape[1]]
+            )
             label = f"RMS {sweep.observable_symbol(i)}"
             ax.set_ylabel(with_units(label, sweep.observable_unit(i)))
             ax.set_title(sweep.observable_label(i, units=False), loc="left", fontsize="medium")

@@ -174,7 +174,7 @@ def line_groups(study: Study, model: Model, lines: list[LinePlan]) -> list[Group
             "direction": line.direction,
             "case": "" if line.case is None else line.case.name,
             "case_index": line.case_index,
-            "case_overrides": {} if line.case is None else line.case.overrides.as_dict(),
+            "case_overrides": {} if line.case is None else line.case.record(),
             "observable_symbols": [
                 model.observable_labels[model.observables.index(o)] for o in obs
             ],

@@ -34,6 +34,7 @@ from gearsweep.runner.plan import (
 from gearsweep.runner.pool import RunError, TaskPool
 from gearsweep.runner.stochastic import StochasticDriver
 from gearsweep.runner.sweep import SweepDriver
+from gearsweep.solvers.status import is_failure
 from gearsweep.store import (
     OutputBusy,
     OutputLock,
@@ -170,11 +171,12 @@ def _open_writer(study: Study, out: Path, resume: bool, overwrite: bool, header:
 
 
 def count_failed(store: Path) -> int:
-    """Failed sweep points, kept points and Monte Carlo draws of a store."""
+    """Failed sweep points, kept points and Monte Carlo draws of a store (a diverged response,
+    status RUNAWAY, is a result of a sweep or map point, not a failure)."""
     with open_store(store) as r:
         n = sum(int(line.failed.sum()) for line in r.lines())
-        n += sum(int((m.done & (m.status != 0)).sum()) for m in r.maps())
-        n += sum(1 for p in r.points() if p.done and p.status != 0)
+        n += sum(int((m.done & is_failure(m.status)).sum()) for m in r.maps())
+        n += sum(1 for p in r.points() if p.done and is_failure(p.status))
         sto = r.stochastic()
     if sto is not None and sto.monte_carlo is not None:
         n += sto.monte_carlo.n_failed

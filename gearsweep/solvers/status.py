@@ -12,6 +12,21 @@ WORKER_LOST = 8
 EXCEPTION = 9
 OUT_OF_RANGE = 10
 
+#: statuses that are results rather than failures: the state grew past the runaway limit, an
+#: unbounded response of the model (motion class "diverged"); every other non-zero status
+#: is a failed point (exit code 1 of `run`)
+RESULT_STATUSES = (OK, RUNAWAY)
+
+
+def is_failure(status):
+    """True (elementwise for arrays) where ``status`` is a failure, not a result."""
+    import numpy as np
+
+    status = np.asarray(status)
+    out = (status != OK) & (status != RUNAWAY)
+    return bool(out) if out.ndim == 0 else out
+
+
 MESSAGES = {
     OK: "ok",
     NONFINITE: "state or tangent vector became non-finite (NaN/inf); try more steps_per_period",

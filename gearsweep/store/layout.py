@@ -170,7 +170,12 @@ _LINE_ATTRS = (
     AttrSpec("direction", "str", "independent, forward or backward"),
     AttrSpec("case", "str", "name of the line's case (`sweep.cases`; '' without cases)"),
     AttrSpec("case_index", "int", "position of the case in `sweep.cases` (0 without cases)"),
-    AttrSpec("case_overrides", "json", "the case's parameter overrides ({} without cases)"),
+    AttrSpec(
+        "case_overrides",
+        "json",
+        "the model parameters the case runs with (tables as [phase, value] lists; its "
+        "physical inputs as `physical.<name>`; {} without cases)",
+    ),
     AttrSpec("observable_symbols", "json", "symbol of each observable (e.g. λ)"),
     AttrSpec("observable_units", "json", "unit of each observable"),
     AttrSpec("spectral_symbols", "json", "symbol of each spectrum observable"),

@@ -27,7 +27,7 @@ from gearsweep.records import (
     QuadratureRecord,
     StochasticRecord,
 )
-from gearsweep.solvers.status import MESSAGES
+from gearsweep.solvers.status import MESSAGES, RUNAWAY, is_failure
 from gearsweep.store.journal import count_records
 from gearsweep.store.layout import (
     KEPT_POINT,
@@ -179,8 +179,14 @@ class LineData:
 
     @property
     def failed(self) -> np.ndarray:
-        """(n,) computed rows with a non-zero status."""
-        return self.done & (self.status != 0)
+        """(n,) computed rows that failed (a non-zero status other than a diverged response)."""
+        return self.done & is_failure(self.status)
+
+    @property
+    def diverged(self) -> np.ndarray:
+        """(n,) computed rows whose response grew without bound (status RUNAWAY: motion class
+        "diverged", a result, not a failure)."""
+        return self.done & (self.status == RUNAWAY)
 
     @property
     def chaotic(self) -> np.ndarray:
