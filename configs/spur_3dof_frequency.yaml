@@ -47,7 +47,7 @@ solver:
   periods: 1000
 analysis:
   poincare: {observables: [mesh_deflection, mesh_velocity], max_points: 200}
-  lyapunov: {exponents: 1}
+  lyapunov: {exponents: 6}             # all six: their sum is the exact check −2(ζ11 + ζ22 + ζ33)
   rms: true
 sweep:
   parameter: omega

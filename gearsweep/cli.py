@@ -412,8 +412,9 @@ def models(name) -> None:
     )
 
     if name is None:
+        width = max(len(n) for n in model_names())
         for n in model_names():
-            click.echo(f"{n:<12} {get_model(n).title}")
+            click.echo(f"{n:<{width}}  {get_model(n).title}")
         return
     try:
         m = get_model(canonical_name(name) if is_plugin_spec(name) else name)
@@ -446,9 +447,8 @@ def _model_lines(m) -> list[str]:
     )
     out.append("")
     for p in m.parameters:
-        default = "null" if p.default is None else p.default
         kind = f"choice: {', '.join(p.choices)}" if p.choices else p.kind
-        out.append(f"{p.name}  [{p.unit}]  default {default}  ({kind})")
+        out.append(f"{p.name}  [{p.unit}]  default {p.default_text()}  ({kind})")
         out.append(f"    {p.meaning}")
         out.append(f"    source: {p.source}")
     if m.physical is not None:

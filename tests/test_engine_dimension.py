@@ -77,7 +77,7 @@ def test_four_state_model_matches_scipy(model):
             steps_per_period=n,
             transient_periods=0,
             periods=6,
-            exponents=0,
+            exponents=4,
         )
         assert r.status == 0 and r.n_events >= 6
         errs.append(np.max(np.abs(r.final_state - ref)))

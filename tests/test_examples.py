@@ -122,7 +122,7 @@ def test_duffing_two_trajectory_matches_scipy():
     model = example_model("duffing")
     prm = model.defaults()
     assert prm["gamma"] == 0.3
-    warm = _run(model, prm, steps_per_period=200, transient_periods=100, periods=1, exponents=0)
+    warm = _run(model, prm, steps_per_period=200, transient_periods=100, periods=1, exponents=2)
     y0 = warm.final_state
     periods, d0 = 20, 1e-5
     kern = _run(
@@ -271,7 +271,7 @@ def test_meissner_monodromy_is_product_of_exponentials(omega, zeta):
         steps_per_period=250,
         transient_periods=0,
         periods=3,
-        exponents=0,
+        exponents=2,
         rms=False,
     )
     assert res.n_events == 6
@@ -282,7 +282,7 @@ def test_meissner_monodromy_is_product_of_exponentials(omega, zeta):
         steps_per_period=250,
         transient_periods=0,
         periods=1,
-        exponents=0,
+        exponents=2,
         rms=False,
         locate=False,
     )
@@ -293,7 +293,7 @@ def test_meissner_monodromy_is_product_of_exponentials(omega, zeta):
         steps_per_period=250,
         transient_periods=0,
         periods=1,
-        exponents=0,
+        exponents=2,
         rms=False,
     )
     assert np.abs(located.final_state - exact @ y0).max() < 1e-8
@@ -330,7 +330,7 @@ def test_observables_read_the_excitation():
         steps_per_period=64,
         transient_periods=0,
         periods=5,
-        exponents=0,
+        exponents=2,
         observables=[0, 2],
         max_poincare=5,
     )

@@ -8,12 +8,14 @@ import numpy as np
 import pytest
 
 import gearsweep.runner.interrupt as interrupt
+from gearsweep.analysis.classify import DIVERGED, FAILED
 from gearsweep.config import dump_study, resolve_study
 from gearsweep.models import get_model
 from gearsweep.runner import RunError, run_study
 from gearsweep.runner.plan import effective_jobs, estimated_seconds
 from gearsweep.runner.sweep import SweepDriver
 from gearsweep.runner.tasks import compute_point
+from gearsweep.solvers.status import NONFINITE, RUNAWAY
 from gearsweep.store import StoreError, open_store, partial_path
 
 SMALL = {
@@ -110,13 +112,19 @@ def test_continuation_seeds_next_point(tmp_path):
 
 
 def test_failed_point_is_recorded_and_study_goes_on(tmp_path):
-    study = small(sweep={"parameter": "force_mean", "values": [0.5, 1e12, 0.6]})
+    # a force of 1e308 overflows the first step (NONFINITE); 1e12 only runs away (RUNAWAY):
+    # an unbounded response, recorded with its status as the motion class "diverged", not
+    # counted as a failure
+    study = small(sweep={"parameter": "force_mean", "values": [0.5, 1e308, 0.6, 1e12]})
     report = run_study(study, tmp_path / "fail.h5", jobs=2, quiet=True, auto_jobs=False)
     assert report.n_failed == 1 and report.exit_code == 1
     line = lines_of(report.store)["independent"]
-    assert list(line.status != 0) == [False, True, False]
-    assert line.motion[1] == 0 and np.all(np.isnan(line.lyapunov[1]))
-    assert "runaway" in line.status_message[1]
+    assert list(line.status) == [0, NONFINITE, 0, RUNAWAY]
+    assert list(line.failed) == [False, True, False, False]
+    assert list(line.diverged) == [False, False, False, True]
+    assert line.motion[1] == FAILED and line.motion[3] == DIVERGED
+    assert np.all(np.isnan(line.lyapunov[[1, 3]]))
+    assert "non-finite" in line.status_message[1] and "runaway" in line.status_message[3]
     assert np.all(np.isfinite(line.lyapunov[[0, 2]]))
 
 

@@ -207,3 +207,81 @@ def test_unbounded_response_is_the_diverged_class_not_a_failure(tmp_path):
         assert list(line.diverged) == [True, False] and not line.failed.any()
         assert np.isnan(line.lle[0]) and np.isfinite(line.lle[1])
         assert "unbounded" in line.status_message[0]
+
+
+def _integrate(prm: dict, **kw):
+    from gearsweep.solvers.point import integrate
+
+    model = get_model("sbg_torsional")
+    y0 = kw.pop("y0", model.default_initial_state(prm))
+    return integrate(model, model.pack(prm), model.period(prm), True, np.asarray(y0, float), **kw)
+
+
+def test_natural_frequency_of_the_two_rotor_system():
+    """The seed's Eq. (1) with the mesh in contact: M = diag(I1, I2), K = k [rb1², −rb1 rb2;
+    −rb1 rb2, rb2²]. Its one non-zero eigenvalue of M⁻¹K is k rb1² (1/I1 + n²/I2) = ω_n²
+    (Eq. 2 and 5), so in units of ω_n the model's linear mean system in contact (ζ = 0,
+    constant K̄ = 1) must oscillate at exactly 1; the other mode is the free rigid rotation."""
+    from gearsweep.models import sbg_mesh
+
+    i1, i2, rb1, rb2, k = 2.3e-3, 9.1e-3, 0.031, 0.052, 6.4e8
+    mass = np.diag([i1, i2])
+    stiff = k * np.array([[rb1**2, -rb1 * rb2], [-rb1 * rb2, rb2**2]])
+    lam = np.sort(np.linalg.eigvals(np.linalg.solve(mass, stiff)).real)
+    n = rb2 / rb1
+    i_eq = 1.0 / (1.0 / i1 + n**2 / i2)
+    omega_n2 = k * rb1**2 / i_eq
+    assert abs(lam[0]) < 1e-9 * lam[1]
+    assert lam[1] == pytest.approx(omega_n2, rel=1e-12)
+    prm = {**get_model("sbg_torsional").defaults(), "zeta": 0.0, "stiffness_table": None}
+    p = get_model("sbg_torsional").pack(prm)
+    jac, e = np.empty((2, 2)), np.empty(2)
+    sbg_mesh.excitation(0.3, p, e)
+    sbg_mesh.jacobian(np.array([3.0, 0.0]), e, p, np.array([1.0, 1.0]), jac)
+    eig = np.linalg.eigvals(jac)
+    np.testing.assert_allclose(np.sort(np.abs(eig.imag)), [1.0, 1.0], rtol=1e-14)
+    np.testing.assert_allclose(eig.real, 0.0, atol=1e-15)
+
+
+def test_exponent_sum_is_the_mean_trace_through_contact_loss():
+    """Both exponents sum to the constant trace −2ζ (damping acts in and out of contact) on
+    case-1 orbits that lose contact: the chaotic one at ω = 0.34 (LLE > 0) and a period-2
+    orbit with impacts at ω = 1.6."""
+    for omega, y0, chaotic in ((0.34, [2.2, 0.0], True), (1.6, [8.0, 0.0], False)):
+        prm = {**get_model("sbg_torsional").defaults(), "omega": omega}
+        res = _integrate(
+            prm, y0=y0, steps_per_period=400, transient_periods=100, periods=400, exponents=2
+        )
+        assert res.status == 0 and res.n_events_analysed >= 800
+        assert (res.lyapunov[0] > 0.01) == chaotic
+        assert res.lyapunov.sum() == pytest.approx(-2 * prm["zeta"], abs=1e-8)
+
+
+def test_energy_is_conserved_without_damping_and_forcing():
+    """ζ = 0, constant K̄ = 1, T̄g = 0: E = ½ x'² + ½ f(x)² (f the dead zone of half-width
+    1) is constant along an orbit that crosses both flanks and the gap."""
+    prm = {
+        **get_model("sbg_torsional").defaults(),
+        "zeta": 0.0,
+        "stiffness_table": None,
+        "stiffness_harmonics": [],
+        "force_mean": 0.0,
+    }
+
+    def energy(y):
+        x, v = y
+        f = x - 1.0 if x > 1.0 else (x + 1.0 if x < -1.0 else 0.0)
+        return 0.5 * v * v + 0.5 * f * f
+
+    y = np.array([2.5, 0.0])
+    e0 = energy(y)
+    crossings = 0
+    for _ in range(40):
+        res = _integrate(
+            prm, y0=y, steps_per_period=512, transient_periods=0, periods=1, exponents=0
+        )
+        assert res.status == 0
+        crossings += res.n_events
+        y = res.final_state
+        assert energy(y) == pytest.approx(e0, rel=1e-8)
+    assert crossings >= 100  # both flanks and the gap, many times

@@ -66,7 +66,8 @@ def _model_table(name: str) -> list[str]:
     lines = [f"### `model.params` of `{name}`", "", model.title, "", *_HEADER]
     for p in model.parameters:
         meaning = p.meaning + (f" [{p.unit}]" if p.unit and p.unit != "-" else "")
-        lines.append(_row(f"`{p.name}`", f"`{_fmt(p.default)}`", _parameter_valid(p), meaning))
+        shown = p.default_text() if p.kind == TABLE else _fmt(p.default)
+        lines.append(_row(f"`{p.name}`", f"`{shown}`", _parameter_valid(p), meaning))
     if model.physical is not None:
         lines += ["", f"`model.physical` of `{name}`: {model.physical.doc}", "", *_HEADER]
         for p in model.physical.parameters:

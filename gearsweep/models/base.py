@@ -100,6 +100,16 @@ class Parameter:
     symbol: str = ""
     choices: tuple[str, ...] = ()
 
+    def default_text(self) -> str:
+        """The default as listings show it: ``null``, a number, or for a sampled table its
+        size and range (the samples themselves are too long for one line)."""
+        if self.default is None:
+            return "null"
+        if self.kind == TABLE:
+            values = [float(v) for _, v in self.default]
+            return f"table of {len(values)} samples, {min(values):.4g} to {max(values):.4g}"
+        return str(self.default)
+
     def check(self, value: Any) -> str | None:
         """Return None if ``value`` is valid, else a short reason (used in error messages)."""
         if self.kind == CHOICE:
