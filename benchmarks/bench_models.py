@@ -3,10 +3,11 @@ process (``make bench`` runs it; benchmarks/README.md has the table).
 
 Each model runs at its defaults (the parameters ``gearsweep models NAME`` lists) from its
 default initial state, with one tangent vector and the Poincaré/RMS bookkeeping a study does,
-at ``steps_per_period: auto`` resolved for the defaults (256 for a model without step
-scales). The repetitions are interleaved across the models (a background load slows all
-alike) and the best of them is kept. ns per step = best time / (steps per period · periods);
-it includes the steps redone around located crossings, whose rate is printed too.
+at 256 steps per forcing period for all (the reference point setting of bench.py; every model
+is stable there), so that the per-step costs compare like with like. The repetitions are
+interleaved across the models (a background load slows all alike) and the best is kept.
+ns per step = best time / (steps per period · periods); it includes the steps redone around
+located crossings, whose rate is printed too.
 
     .venv/bin/python benchmarks/bench_models.py [--periods 400] [--reps 5]
 """
@@ -16,19 +17,18 @@ from __future__ import annotations
 import argparse
 import time
 
-from gearsweep.config import Solver
-from gearsweep.config.solver import auto_steps
 from gearsweep.models import get_model, model_names
 from gearsweep.solvers.codegen import kernel_module
 from gearsweep.solvers.point import integrate
 
 REFERENCE = "sbg_mesh"
+STEPS = 256
 
 
 def _setup(name: str) -> dict:
     model = get_model(name)
     prm = model.defaults()
-    steps = auto_steps(Solver(), model, prm) if model.step_scales else 256
+    steps = STEPS
     return {
         "model": model,
         "p": model.pack(prm),
@@ -96,8 +96,9 @@ def main(argv: list[str] | None = None) -> int:
             f"{c['load_s']:>16.1f}"
         )
     print(
-        "  (sbg_torsional runs on sbg_mesh's kernel: a ratio near 1 is the same step with "
-        "20 stiffness harmonics tabulated once per period)"
+        "  (sbg_torsional runs on sbg_mesh's kernel: the regular steps read its 20 stiffness "
+        "harmonics from the per-period table, the located sub-steps at crossings evaluate "
+        "them directly, hence the ratio above 1)"
     )
     return 0
 

@@ -198,19 +198,30 @@ def friction_without_saltation(tmp_path_factory):
 
 
 @pytest.mark.parametrize("force", FRICTION_POINTS)
-def test_friction_saltation_vs_two_trajectory(force, friction_without_saltation):
+def test_friction_saltation_vs_two_trajectory(force):
     """With saltation the variational exponent agrees with the independent two-trajectory one
-    to 1e-4 (both follow the same orbit); declared a kink instead, it misses the jump of the
-    friction force at each reversal and is off by more than 0.01."""
+    to 1e-4 (both follow the same orbit)."""
     model = example_model("friction_oscillator")
     prm = {**model.defaults(), "force": force}
     kw = dict(steps_per_period=200, transient_periods=100, periods=400)
     var = _run(model, prm, exponents=1, **kw)
     pair = _run(model, prm, exponents=1, method="two_trajectory", **kw)
-    kink = _run(friction_without_saltation, prm, exponents=1, **kw)
-    assert var.status == pair.status == kink.status == 0, (var.message, pair.message)
+    assert var.status == pair.status == 0, (var.message, pair.message)
     assert var.n_events_analysed > 10 * 400  # reversals on every belt period
     assert abs(var.lyapunov[0] - pair.lyapunov[0]) < 1e-4, (var.lyapunov, pair.lyapunov)
+
+
+@pytest.mark.slow  # its own kernel: a compile of ~30 s for one contrast
+@pytest.mark.parametrize("force", FRICTION_POINTS)
+def test_friction_without_saltation_is_off(force, friction_without_saltation):
+    """Declared a kink instead of a jump, the variational exponent misses the jump of the
+    friction force at each reversal and is off the two-trajectory one by more than 0.01."""
+    model = example_model("friction_oscillator")
+    prm = {**model.defaults(), "force": force}
+    kw = dict(steps_per_period=200, transient_periods=100, periods=400)
+    pair = _run(model, prm, exponents=1, method="two_trajectory", **kw)
+    kink = _run(friction_without_saltation, prm, exponents=1, **kw)
+    assert pair.status == kink.status == 0, (pair.message, kink.message)
     assert abs(kink.lyapunov[0] - pair.lyapunov[0]) > 0.01, (kink.lyapunov, pair.lyapunov)
 
 

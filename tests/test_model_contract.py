@@ -198,6 +198,16 @@ def test_jacobian_vs_finite_differences(model):
             )
 
 
+#: models up to this many states run the contract integration with a full set of tangent
+#: vectors (the kernel their own tests use); larger ones with one, the kernel of their studies
+#: (each kernel variant compiles for ~30 s, and make test compiles every variant it meets)
+FULL_TANGENTS_UP_TO = 6
+
+
+def _contract_tangents(model: Model) -> int:
+    return model.dim if model.dim <= FULL_TANGENTS_UP_TO else 1
+
+
 def test_kernel_compiles_and_integrates(model):
     from gearsweep.solvers.codegen import kernel_module
     from gearsweep.solvers.point import integrate
@@ -215,15 +225,16 @@ def test_kernel_compiles_and_integrates(model):
         steps_per_period=64,
         transient_periods=5,
         periods=10,
-        exponents=model.dim,
+        exponents=_contract_tangents(model),
         max_poincare=8,
     )
     assert res.status == 0, res.message
     assert res.periods_done == 15
     assert res.final_state.shape == (model.dim,) and np.all(np.isfinite(res.final_state))
-    assert res.lyapunov.shape == (model.dim,) and np.all(np.isfinite(res.lyapunov))
+    k = _contract_tangents(model)
+    assert res.lyapunov.shape == (k,) and np.all(np.isfinite(res.lyapunov))
     assert res.poincare.shape == (8, len(model.observables))
     assert np.all(np.isfinite(res.poincare))
     assert res.rms.shape == (len(model.observables),) and np.all(res.rms >= 0)
     # tangent vectors come back orthonormal after the last renormalization
-    np.testing.assert_allclose(res.tangent.T @ res.tangent, np.eye(model.dim), atol=1e-12)
+    np.testing.assert_allclose(res.tangent.T @ res.tangent, np.eye(k), atol=1e-12)

@@ -254,6 +254,7 @@ def test_static_equilibrium_is_a_rest_point():
 # ------------------------------------------------------------------------ kernel-level checks
 
 
+@pytest.mark.slow  # the only user of the 14-tangent kernel in the suite (a ~30 s compile)
 def test_exponent_sum_equals_jacobian_trace():
     """Sum of all 14 exponents = −2 Σ ζ_ij − 2 ζh (μp + μg + d3²), constant (never gated), with
     contact lost and regained during the run."""

@@ -24,7 +24,7 @@ def _line(path: str):
         if len(names) != 1:
             raise SystemExit(f"{path}: expected one sweep line, found {names}")
         line = store.line(names[0])
-        return line, store.header.study
+        return line, store.header().study
 
 
 def main(argv: list[str] | None = None) -> int:
