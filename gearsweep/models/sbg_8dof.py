@@ -50,6 +50,7 @@ from gearsweep.models.base import (
     Parameter,
     PhysicalInputs,
 )
+from gearsweep.models.terms import cosine_series, dead_zone
 
 SEED = "seed 000 (spiral bevel, stochastic backlash)"
 DOC = "MODELS.md §1.7 (documented default)"
@@ -81,20 +82,9 @@ def excitation(tau, p, e):
     nk = int(p[_NK])
     nf = int(p[_NF])
     ne = int(p[_NE])
-    j = _HEADER
-    kappa = p[_KMEAN]
-    for r in range(1, nk + 1):
-        kappa += p[j] * math.cos(r * omega * tau + p[j + 1])
-        j += 2
-    fv = 0.0
-    for r in range(1, nf + 1):
-        fv += p[j] * math.cos(r * omega_f * tau + p[j + 1])
-        j += 2
-    fe = 0.0
-    for r in range(1, ne + 1):
-        # amplitude already multiplied by (r ωh)² in pack()
-        fe += p[j] * math.cos(r * omega * tau + p[j + 1])
-        j += 2
+    kappa, j = cosine_series(p, _HEADER, nk, omega, tau, p[_KMEAN])
+    fv, j = cosine_series(p, j, nf, omega_f, tau, 0.0)
+    fe, j = cosine_series(p, j, ne, omega, tau, 0.0)  # amplitudes × (r ωh)² in pack()
     e[0] = kappa
     e[1] = p[_W0] + p[_FV_SHARE] * fv
     e[2] = fe
@@ -103,11 +93,7 @@ def excitation(tau, p, e):
 @kernel_inline
 def _branch(lam, b, s):
     """(f(λ), f'(λ)) on the branch selected by the signs s (seed 000 §1.2)."""
-    if s[0] > 0.0:
-        return lam - b, 1.0
-    if s[1] < 0.0:
-        return lam + b, 1.0
-    return 0.0, 0.0
+    return dead_zone(lam, b, s[0], s[1])
 
 
 @kernel_inline

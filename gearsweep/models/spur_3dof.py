@@ -48,6 +48,7 @@ import numpy as np
 
 from gearsweep.jit import kernel_inline
 from gearsweep.models.base import CHOICE, HARMONICS, Model, Parameter, PhysicalInputs
+from gearsweep.models.terms import cosine_series, dead_zone
 
 SEED = "seed 004 (spur gear 3-DOF, bearing clearance)"
 DEFAULTS = "MODELS.md §5.4 item 4 (documented default; the seed gives no numbers)"
@@ -86,31 +87,11 @@ def excitation(tau, p, e):
     nk = int(p[_NK])
     nf = int(p[_NF])
     ne = int(p[_NE])
-    j = _HEADER
-    kappa = p[_KMEAN]
-    for r in range(1, nk + 1):
-        kappa += p[j] * math.cos(r * omega * tau + p[j + 1])
-        j += 2
-    force = p[_FM]
-    for r in range(1, nf + 1):
-        force += p[j] * math.cos(r * omega * tau + p[j + 1])
-        j += 2
-    for r in range(1, ne + 1):
-        # amplitude already multiplied by (r ω)² in pack(): −ē''
-        force += p[j] * math.cos(r * omega * tau + p[j + 1])
-        j += 2
+    kappa, j = cosine_series(p, _HEADER, nk, omega, tau, p[_KMEAN])
+    force, j = cosine_series(p, j, nf, omega, tau, p[_FM])
+    force, j = cosine_series(p, j, ne, omega, tau, force)  # −ē'': amplitudes × (r ω)² in pack()
     e[0] = kappa
     e[1] = force
-
-
-@kernel_inline
-def _dead_zone(u, c, s_hi, s_lo):
-    """(f(u), f'(u)) of the dead zone of half width c on the branch (s_hi, s_lo)."""
-    if s_hi > 0.0:
-        return u - c, 1.0
-    if s_lo < 0.0:
-        return u + c, 1.0
-    return 0.0, 0.0
 
 
 @kernel_inline
@@ -118,13 +99,13 @@ def rhs(y, e, p, s, dy):
     """The resolved equations of the module docstring (or the seed's form, seed_literal)."""
     mu1 = p[_MU1]
     mu2 = p[_MU2]
-    fh, _ = _dead_zone(y[4], p[_B], s[0], s[1])
+    fh, _ = dead_zone(y[4], p[_B], s[0], s[1])
     if p[_MODE] > 0.5:  # seed_literal: linear bearings
         fb1 = y[0]
         fb2 = y[2]
     else:
-        fb1, _ = _dead_zone(y[0], p[_B1], s[2], s[3])
-        fb2, _ = _dead_zone(y[2], p[_B2], s[4], s[5])
+        fb1, _ = dead_zone(y[0], p[_B1], s[2], s[3])
+        fb2, _ = dead_zone(y[2], p[_B2], s[4], s[5])
     mesh = 2.0 * p[_ZH] * y[5] + e[0] * fh
     r1 = -2.0 * p[_Z11] * y[1] - p[_K11] * fb1 + p[_FB1]
     r2 = -2.0 * p[_Z22] * y[3] - p[_K22] * fb2 + p[_FB2]
@@ -144,14 +125,14 @@ def jacobian(y, e, p, s, jac):
     """d rhs / d z on the branch s (slopes 1 in contact, 0 in a dead zone)."""
     mu1 = p[_MU1]
     mu2 = p[_MU2]
-    _, dfh = _dead_zone(y[4], p[_B], s[0], s[1])
+    _, dfh = dead_zone(y[4], p[_B], s[0], s[1])
     literal = p[_MODE] > 0.5
     if literal:
         dfb1 = 1.0
         dfb2 = 1.0
     else:
-        _, dfb1 = _dead_zone(y[0], p[_B1], s[2], s[3])
-        _, dfb2 = _dead_zone(y[2], p[_B2], s[4], s[5])
+        _, dfb1 = dead_zone(y[0], p[_B1], s[2], s[3])
+        _, dfb2 = dead_zone(y[2], p[_B2], s[4], s[5])
     for i in range(6):
         for j in range(6):
             jac[i, j] = 0.0

@@ -758,42 +758,41 @@ def cell_edges(values: np.ndarray) -> np.ndarray:
     return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
 
 
+def _mark_rows(ax, xs: np.ndarray, height: float, mark: dict, label: str) -> list:
+    """Markers at the parameter values ``xs`` at ``height`` (axes fraction) of ``ax``; the
+    legend handle 'label (n)', or [] when there are none."""
+    ax.plot(
+        xs,
+        np.full(xs.shape, height),
+        transform=ax.get_xaxis_transform(),
+        clip_on=False,
+        zorder=5,
+        **mark,
+    )
+    return [Line2D([], [], label=f"{label} ({xs.size})", **mark)]
+
+
+def _finite(xs: np.ndarray) -> np.ndarray:
+    xs = np.asarray(xs, dtype=float).ravel()
+    return xs[np.isfinite(xs)]
+
+
 def mark_failed(ax, xs: np.ndarray) -> list:
     """Red crosses at the bottom of ``ax`` (room made below the data) at the parameter values
     ``xs`` of failed points; returns the legend handle 'failed (n)'."""
-    xs = np.asarray(xs, dtype=float).ravel()
-    xs = xs[np.isfinite(xs)]
+    xs = _finite(xs)
     if xs.size == 0:
         return []
     lo, hi = ax.get_ylim()
     ax.set_ylim(lo - 0.07 * (hi - lo), hi)
-    ax.plot(
-        xs,
-        np.full(xs.shape, 0.035),
-        transform=ax.get_xaxis_transform(),
-        clip_on=False,
-        zorder=5,
-        **_FAILED_MARK,
-    )
-    return [Line2D([], [], label=f"failed ({xs.size})", **_FAILED_MARK)]
+    return _mark_rows(ax, xs, 0.035, _FAILED_MARK, "failed")
 
 
 def mark_diverged(ax, xs: np.ndarray) -> list:
     """Black triangles at the top of ``ax`` at the parameter values ``xs`` of points whose
     response grew without bound; returns the legend handle 'diverged (n)'."""
-    xs = np.asarray(xs, dtype=float).ravel()
-    xs = xs[np.isfinite(xs)]
-    if xs.size == 0:
-        return []
-    ax.plot(
-        xs,
-        np.full(xs.shape, 0.97),
-        transform=ax.get_xaxis_transform(),
-        clip_on=False,
-        zorder=5,
-        **_DIVERGED_MARK,
-    )
-    return [Line2D([], [], label=f"diverged ({xs.size})", **_DIVERGED_MARK)]
+    xs = _finite(xs)
+    return _mark_rows(ax, xs, 0.97, _DIVERGED_MARK, "diverged") if xs.size else []
 
 
 def failed_values(sweep: Sweep) -> np.ndarray:
