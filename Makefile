@@ -47,7 +47,8 @@ lint: $(STAMP_DEV)
 # (exit 1: recorded in its store) does not stop the others; bad input (exit 2) does.
 REPRO := results/reproduce
 SEED_STUDIES := sbg_backlash sbg_backlash_d3_1 sbg_misalignment spur_3dof_frequency \
-	spur_3dof_backlash sbg_8dof_backlash checks/sbg_8dof_rigid checks/sbg_8dof_rigid_reduced
+	spur_3dof_backlash sbg_8dof_backlash checks/sbg_8dof_rigid checks/sbg_8dof_rigid_reduced \
+	straight_bevel_frequency straight_bevel_frequency_derived straight_bevel_damping
 
 reproduce: $(STAMP)
 	@mkdir -p $(REPRO)

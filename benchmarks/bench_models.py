@@ -2,12 +2,13 @@
 process (``make bench`` runs it; benchmarks/README.md has the table).
 
 Each model runs at its defaults (the parameters ``gearsweep models NAME`` lists) from its
-default initial state, with one tangent vector and the Poincaré/RMS bookkeeping a study does,
-at 256 steps per forcing period for all (the reference point setting of bench.py; every model
-is stable there), so that the per-step costs compare like with like. The repetitions are
-interleaved across the models (a background load slows all alike) and the best is kept.
-ns per step = best time / (steps per period · periods); it includes the steps redone around
-located crossings, whose rate is printed too.
+default initial state, with one tangent vector and the Poincaré/RMS bookkeeping a study does
+(plus the friction modes of straight_bevel_7dof, ``VARIANTS``), at 256 steps per forcing
+period for all (the reference point setting of bench.py; every model is stable there), so
+that the per-step costs compare like with like. The repetitions are interleaved across the
+models (a background load slows all alike) and the best is kept. ns per step = best time /
+(steps per period · periods); it includes the steps redone around located crossings, whose
+rate is printed too.
 
     .venv/bin/python benchmarks/bench_models.py [--periods 400] [--reps 5]
 """
@@ -23,11 +24,23 @@ from gearsweep.solvers.point import integrate
 
 REFERENCE = "sbg_mesh"
 STEPS = 256
+#: further rows: (label, model, parameter overrides): the friction modes of the straight bevel
+#: pair (the default row is its `kinematic` mode)
+VARIANTS = [
+    ("  friction none", "straight_bevel_7dof", {"friction": "none"}),
+    ("  sliding_vel.", "straight_bevel_7dof", {"friction": "sliding_velocity"}),
+    (
+        "  sliding, lit.",
+        "straight_bevel_7dof",
+        {"friction": "sliding_velocity", "coefficients": "seed_literal", "omega": 0.3},
+    ),
+]
 
 
-def _setup(name: str) -> dict:
+def _setup(name: str, overrides: dict | None = None) -> dict:
     model = get_model(name)
     prm = model.defaults()
+    prm.update(overrides or {})
     steps = STEPS
     return {
         "model": model,
@@ -58,18 +71,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--periods", type=int, default=400, help="periods timed per repetition")
     ap.add_argument("--reps", type=int, default=5, help="interleaved repetitions")
     args = ap.parse_args(argv)
-    names = [REFERENCE] + [n for n in model_names() if n != REFERENCE]
+    rows = [(n, n, {}) for n in [REFERENCE] + [n for n in model_names() if n != REFERENCE]]
+    rows += VARIANTS
+    names = [label for label, _, _ in rows]
     print(
         f"\n[models] ns per RK4 step of each built-in model at its defaults, 1 tangent vector, "
         f"{args.periods} periods, best of {args.reps} interleaved repetitions"
     )
     cases = {}
-    for name in names:
+    for label, name, overrides in rows:
         t0 = time.perf_counter()
         kernel_module(get_model(name), 1)
-        cases[name] = _setup(name)
-        _run(cases[name], 2)  # warm-up (loads the cache, or compiles)
-        cases[name]["load_s"] = time.perf_counter() - t0
+        cases[label] = _setup(name, overrides)
+        _run(cases[label], 2)  # warm-up (loads the cache, or compiles)
+        cases[label]["load_s"] = time.perf_counter() - t0
     best = {n: float("inf") for n in names}
     events = {}
     for _ in range(args.reps):
@@ -82,7 +97,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"  {name}: status {res.status} ({res.message})")
     ref = best[REFERENCE] / (cases[REFERENCE]["steps"] * args.periods)
     hdr = (
-        f"  {'model':<15}{'dim':>4}{'switch':>7}{'steps/T':>9}{'events/T':>9}"
+        f"  {'model':<20}{'dim':>4}{'switch':>7}{'steps/T':>9}{'events/T':>9}"
         f"{'ns/step':>10}{'× sbg_mesh':>11}{'kernel load (s)':>16}"
     )
     print(hdr)
@@ -91,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
         c = cases[name]
         per_step = best[name] / (c["steps"] * args.periods)
         print(
-            f"  {name:<15}{c['model'].dim:>4}{c['model'].n_switch:>7}{c['steps']:>9}"
+            f"  {name:<20}{c['model'].dim:>4}{c['model'].n_switch:>7}{c['steps']:>9}"
             f"{events[name]:>9.2f}{per_step * 1e9:>10.1f}{per_step / ref:>11.2f}"
             f"{c['load_s']:>16.1f}"
         )
@@ -99,6 +114,11 @@ def main(argv: list[str] | None = None) -> int:
         "  (sbg_torsional runs on sbg_mesh's kernel: the regular steps read its 20 stiffness "
         "harmonics from the per-period table, the located sub-steps at crossings evaluate "
         "them directly, hence the ratio above 1)"
+    )
+    print(
+        "  (straight_bevel_7dof: the default row is friction: kinematic; `sliding, lit.` is "
+        "sliding_velocity with the seed's coefficients at ω = 0.3, where the mesh sticks "
+        "(Filippov sliding) over ~29 % of the time, at 256 steps per period)"
     )
     return 0
 

@@ -280,6 +280,20 @@ def plot(stores, fmt, kinds, list_kinds, out_dir) -> None:
 # ------------------------------------------------------------------------------ info
 
 
+def _assignments(values: dict) -> str:
+    """``k = v`` pairs: numbers to 6 digits, null (an input left to its default rule) and
+    other values as they are."""
+
+    def text(v) -> str:
+        if v is None:
+            return "null"
+        if isinstance(v, int | float) and not isinstance(v, bool):
+            return f"{v:.6g}"
+        return str(v)
+
+    return ", ".join(f"{k} = {text(v)}" for k, v in values.items())
+
+
 def _info_lines(reader) -> list[str]:
     from gearsweep.solvers.status import is_failure
 
@@ -300,13 +314,20 @@ def _info_lines(reader) -> list[str]:
         f"workers   {h.jobs_used} used of {h.jobs} ({h.backend}); resumed {h.resumes} time(s)",
     ]
     if h.derived_params:
-        out.append("derived   " + ", ".join(f"{k} = {v:.6g}" for k, v in h.derived_params.items()))
+        out.append("derived   " + _assignments(h.derived_params))
     if h.physical_params:
-        out.append("physical  " + ", ".join(f"{k} = {v:.6g}" for k, v in h.physical_params.items()))
+        out.append("physical  " + _assignments(h.physical_params))
     for line in reader.lines():
         out.append(_info_line(line))
     for m in reader.maps():
         out.append(_info_map(m))
+    events = reader.events()
+    if events is not None:
+        counts: dict[str, int] = {}
+        for e in events.events:
+            counts[e.kind] = counts.get(e.kind, 0) + 1
+        kinds = ", ".join(f"{k} {n}" for k, n in counts.items()) or "none found"
+        out.append(f"events    {len(events.events)} bifurcation events: {kinds}")
     points = reader.points()
     if points:
         failed = sum(1 for p in points if p.done and is_failure(p.status))
@@ -470,6 +491,7 @@ TABLE_NAMES = (
     "critical_values",
     "intervals",
     "indicators",
+    "events",
     "map",
 )
 
@@ -492,11 +514,12 @@ TABLE_NAMES = (
 def table(store, which, as_csv) -> None:
     """The study's result tables: per mean, the chaotic index vs variance (seed 000 §3), the
     critical variances and values; the intervals of motion along each sweep line (per case),
-    the agreement of the two chaos indicators (with the 0–1 test), and per row of a map."""
+    the agreement of the two chaos indicators (with the 0–1 test), the bifurcation events
+    (with analysis.events), and per row of a map."""
     from gearsweep.tables import format_table, store_tables
 
     with _open(store) as reader:
-        tables = store_tables(reader.lines(), reader.stochastic(), reader.maps())
+        tables = store_tables(reader.lines(), reader.stochastic(), reader.maps(), reader.events())
     if which:
         tables = [t for t in tables if t.name in which]
     if not tables:

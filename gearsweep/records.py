@@ -41,6 +41,8 @@ class PointRecord:
     peak_to_peak : (n_spec,) max − min of each spectrum observable over the analysed window
     dominant_order : (n_spec, peaks) orders of the largest spectral peaks (NaN-padded)
     dominant_amplitude : (n_spec, peaks) their amplitudes
+    switch_range : (n_switch, 2) least and greatest value of each switching function over the
+        analysed periods (NaN: not computed); a sign change along a line is a grazing
     """
 
     status: int
@@ -60,6 +62,7 @@ class PointRecord:
     peak_to_peak: np.ndarray = field(default_factory=lambda: np.empty(0))
     dominant_order: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
     dominant_amplitude: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
+    switch_range: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
 
     @property
     def ok(self) -> bool:
@@ -221,3 +224,45 @@ class StochasticRecord:
     @property
     def primary(self) -> MonteCarloRecord | QuadratureRecord:
         return self.monte_carlo if self.monte_carlo is not None else self.quadrature
+
+
+@dataclass
+class Event:
+    """One bifurcation event of one sweep line (gearsweep.analysis.events), located (or not)
+    by bisection on the swept parameter.
+
+    ``kind`` one of gearsweep.analysis.events.KINDS; ``detail`` what changes, in ascending
+    parameter order; ``lower`` < ``upper`` the final bracket; ``evaluations`` kernel calls of
+    the bisection; ``located``: the bracket is within the tolerance (False: a point failed or
+    the iteration limit was reached); ``jump_size`` the Hausdorff distance of the final
+    bracket's Poincaré sets over the line's range; ``surface`` the switching function of a
+    grazing.
+    """
+
+    line: str
+    kind: str
+    detail: str
+    lower: float
+    upper: float
+    evaluations: int = 0
+    located: bool = False
+    jump_size: float = float("nan")
+    surface: str = ""
+
+    @property
+    def value(self) -> float:
+        return 0.5 * (self.lower + self.upper)
+
+
+@dataclass
+class EventTable:
+    """Every event of a store (``/events``), by line then by value, with the settings."""
+
+    events: list[Event] = field(default_factory=list)
+    parameter: str = ""
+    parameter_unit: str = "-"
+    tolerance: dict = field(default_factory=dict)
+    jump_fraction: float = float("nan")
+
+    def of_line(self, line: str) -> list[Event]:
+        return [e for e in self.events if e.line == line]

@@ -20,7 +20,7 @@ from gearsweep.analysis.classify import (
     intervals,
     motion_label,
 )
-from gearsweep.records import StochasticRecord
+from gearsweep.records import EventTable, StochasticRecord
 from gearsweep.store import LineData
 from gearsweep.store.read import MapData
 
@@ -256,8 +256,46 @@ def map_table(maps: list[MapData]) -> Table:
     return Table("map", "Two-parameter map: motion per row", header, rows)
 
 
+#: how the events table names each kind
+EVENT_NAMES = {
+    "jump": "jump",
+    "hysteresis": "hysteresis",
+    "period_doubling": "period doubling",
+    "grazing": "grazing",
+    "chaos_onset": "chaos onset",
+    "chaos_end": "chaos end",
+}
+
+
+def event_table(events: EventTable) -> Table:
+    """Bifurcation events along each sweep line: kind, location (the bracket's middle), the
+    bracket, what changes, the bisection's kernel calls."""
+    p = events.parameter
+    header = ["line", "event", p, f"{p} low", f"{p} high", "what changes", "calls", "located"]
+    rows = []
+    for e in events.events:
+        rows.append(
+            [
+                e.line,
+                EVENT_NAMES.get(e.kind, e.kind),
+                num(e.value, ".5g"),
+                num(e.lower, ".6g"),
+                num(e.upper, ".6g"),
+                e.detail,
+                str(e.evaluations),
+                "yes" if e.located else "no",
+            ]
+        )
+    tol = ", ".join(f"{k}: {v:.3g}" for k, v in events.tolerance.items())
+    title = f"Bifurcation events along each sweep line (located to: {tol})"
+    return Table("events", title, header, rows)
+
+
 def store_tables(
-    lines: list[LineData], sto: StochasticRecord | None, maps: list[MapData] | None = None
+    lines: list[LineData],
+    sto: StochasticRecord | None,
+    maps: list[MapData] | None = None,
+    events: EventTable | None = None,
 ) -> list[Table]:
     """Every table that fits a store, in display order."""
     tables = []
@@ -267,6 +305,8 @@ def store_tables(
         tables.append(interval_table(lines))
         if any(line.zero_one_test for line in lines):
             tables.append(indicator_table([ln for ln in lines if ln.zero_one_test]))
+    if events is not None:
+        tables.append(event_table(events))
     if maps:
         tables.append(map_table(maps))
     return tables

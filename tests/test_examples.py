@@ -29,7 +29,6 @@ from scipy.linalg import expm
 from gearsweep.config import load_study
 from gearsweep.models import canonical_name, get_model
 from gearsweep.runner import run_study
-from gearsweep.solvers import status as st
 from gearsweep.solvers.point import initial_tangents, integrate, monodromy
 from gearsweep.store import open_store
 
@@ -240,18 +239,57 @@ def test_friction_example_has_periodic_and_chaotic_points():
     assert lle[0] < -0.05 and lle[1] > 0.1 and lle[2] < -0.05, lle
 
 
-def test_sliding_stops_the_point_with_its_surface_and_time():
-    """Without the belt vibration the mass sticks at a velocity reversal (Filippov sliding):
-    the point stops with status SLIDING naming the surface and the time, no chattering into
-    the switch limit."""
+#: stick-slip without the belt vibration (V = 0, μN = 0.4): periodic (F = 0.6) and chaotic
+#: (F = 0.8), both with sticking phases
+STICK_SLIP = [(0.6, "periodic"), (0.8, "chaotic")]
+
+
+@pytest.mark.parametrize(("force", "kind"), STICK_SLIP)
+def test_sticking_is_integrated_as_filippov_sliding(force, kind):
+    """Without the belt vibration the mass sticks at velocity reversals (Filippov sliding on
+    x' = 0): the engine holds x' = 0 (to 1e-12) and x constant while the other forces stay
+    within the friction force, |F cos ωτ − αx − βx³| ≤ μN, and releases the mass where they
+    reach it (to the force change of one step); the variational LLE (saltation into the
+    surface, the sliding field's Jacobian) agrees with the two-trajectory one to 1e-5."""
+    model = example_model("friction_oscillator")
+    prm = {**model.defaults(), "belt_amplitude": 0.0, "mu": 0.4, "force": force}
+    n, per = 256, 60
+    T = model.period(prm)
+    res = _run(model, prm, steps_per_period=n, transient_periods=0, periods=per, history_stride=1)
+    assert res.status == 0, res.message
+    x, v = res.history[:, 0], res.history[:, 1]
+    t = (np.arange(x.size) + 1) * T / n
+    other = force * np.cos(prm["omega"] * t) - prm["alpha"] * x - prm["beta"] * x**3
+    stuck = np.abs(v) < 1e-12
+    assert 0.02 < stuck.mean() < 0.5, stuck.mean()
+    assert np.all(np.abs(other[stuck]) <= prm["mu"] * (1 + 1e-9))
+    edges = np.flatnonzero(np.diff(stuck.astype(int)))
+    releases = [i + 1 for i in edges if stuck[i]]
+    step_change = force * prm["omega"] * T / n
+    assert releases
+    for i in releases:
+        run_start = i - 1
+        while run_start > 0 and stuck[run_start - 1]:
+            run_start -= 1
+        assert np.ptp(x[run_start:i]) < 1e-12
+        assert abs(other[i]) > prm["mu"] - 2 * step_change, (i, other[i])
+    kw = dict(steps_per_period=n, transient_periods=100, periods=300)
+    var = _run(model, prm, exponents=1, **kw)
+    pair = _run(model, prm, exponents=1, method="two_trajectory", **kw)
+    assert var.status == pair.status == 0
+    assert abs(var.lyapunov[0] - pair.lyapunov[0]) < 1e-5, (var.lyapunov, pair.lyapunov)
+    assert (var.lyapunov[0] > 0.05) == (kind == "chaotic"), var.lyapunov
+
+
+def test_stuck_for_good_has_a_minus_infinite_exponent():
+    """When the mass sticks for good (F = 0.2 < μN = 0.5) the motion lies on the surface: the
+    direction across it is gone and its exponent is −∞; the one along it (the stuck position)
+    is neutral, so the largest exponent tends to 0 as the analysed time grows."""
     model = example_model("friction_oscillator")
     prm = {**model.defaults(), "belt_amplitude": 0.0, "mu": 0.5, "force": 0.2}
-    res = _run(model, prm, steps_per_period=128, transient_periods=0, periods=200)
-    assert res.status == st.SLIDING
-    surface, tau = res.sliding
-    assert surface == 0 and 0.0 < tau < 200 * model.period(prm)
-    assert re.match(r"sliding motion on surface sliding_velocity at τ = [0-9.]+", res.message)
-    assert np.isnan(res.lyapunov).all()
+    res = _run(model, prm, steps_per_period=128, transient_periods=20, periods=200, exponents=2)
+    assert res.status == 0
+    assert abs(res.lyapunov[0]) < 1e-9 and res.lyapunov[1] == -np.inf, res.lyapunov
 
 
 # ----------------------------------------------------------------------- Meissner equation

@@ -440,7 +440,7 @@ def test_lock_refuses_a_second_holder_and_dies_with_its_process(tmp_path):
 # ------------------------------------------------------------------------------ schema
 
 
-@pytest.mark.parametrize("version, needs", [(1, "reads schema 3 only"), (99, "newer gearsweep")])
+@pytest.mark.parametrize("version, needs", [(1, "reads schema 4 only"), (99, "newer gearsweep")])
 def test_other_schema_versions_are_refused_with_what_to_do(tmp_path, version, needs):
     path = _new_store(tmp_path).finish({})
     import h5py  # the test may: only gearsweep's own modules keep h5py to the store package

@@ -8,7 +8,7 @@ classification, the figures, the tables and the stochastic study all use it.
 
 from __future__ import annotations
 
-from gearsweep.config._checks import Bool, Choice, Float, Int, Observables, StateCount
+from gearsweep.config._checks import Bool, Choice, Float, Int, Observables, Optional, StateCount
 from gearsweep.config._messages import Ctx, KeyPath
 from gearsweep.config._schema import Derived, Section, key, section
 
@@ -119,6 +119,37 @@ class Spectrum:
 
 
 @section
+class Events:
+    """Bifurcation events along every 1-parameter line (gearsweep.analysis.events): jumps
+    of the attractor and hysteresis between the directions, period doublings, grazings of
+    switching surfaces, onset and end of chaos, each located between its grid points by
+    bisection on the parameter."""
+
+    enabled: bool = key(
+        False,
+        Bool(),
+        "find the events after the sweep (kernel calls: about log2(spacing / tolerance) per "
+        "event); stored under /events, drawn on the bifurcation diagrams, listed by "
+        "`gearsweep table --which events`",
+    )
+    tolerance: float | None = key(
+        None,
+        Optional(Float(0.0, exclusive_min=True)),
+        "width of the parameter interval each event is located to (swept parameter's "
+        "units); null: 1/32 of the grid spacing",
+    )
+    jump_fraction: float = key(
+        0.1,
+        Float(0.0, 1.0, exclusive_min=True),
+        "a jump: the Poincaré set of the first Poincaré observable moves between neighbours "
+        "by more than this fraction of its range over the line",
+    )
+    max_events: int = key(
+        200, Int(1, limit=100_000), "most events located per line (the rest are listed unlocated)"
+    )
+
+
+@section
 class Analysis:
     """What is computed at each point."""
 
@@ -128,6 +159,12 @@ class Analysis:
     classify: Classify = key(None, Section(Classify), "classification of each point")
     spectrum: Spectrum = key(
         None, Section(Spectrum), "amplitude spectra, dominant frequencies, peak-to-peak values"
+    )
+    events: Events = key(
+        None,
+        Section(Events),
+        "bifurcation events found along each sweep line (jumps, hysteresis, period "
+        "doublings, grazings, chaos onset and end)",
     )
     zero_one: bool = key(
         False,

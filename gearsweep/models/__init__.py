@@ -16,6 +16,7 @@ _MODULES = {
     "sbg_8dof": "gearsweep.models.sbg_8dof",
     "sbg_torsional": "gearsweep.models.sbg_torsional",
     "spur_3dof": "gearsweep.models.spur_3dof",
+    "straight_bevel_7dof": "gearsweep.models.straight_bevel_7dof",
 }
 #: canonical plug-in name -> its Model (loaded once per process)
 _PLUGINS: dict[str, Model] = {}

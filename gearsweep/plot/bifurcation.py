@@ -11,7 +11,9 @@ chaotic …, :mod:`gearsweep.plot.motion_classes`); where the store has the 0–
 where the two chaos indicators disagree (chaotic class vs K > 0.5) are ticked in black on the
 strip and counted in its legend. Chaotic ranges are shaded in the panels, failed points are
 marked with red crosses and counted in the title; rows not computed yet (a partial store) are
-left out (white cells in the strip).
+left out (white cells in the strip). A store with bifurcation events (``analysis.events``) has
+them marked on the top edge of the first observable's panel: one row of markers per line, a
+dotted line at each jump and period doubling, hysteresis intervals as a grey bar.
 
 The strip is a child axes of the panel above it (``fig.axes`` holds the panels only; the
 strip is :func:`strip_axes`).
@@ -142,6 +144,74 @@ def class_strip(fig: Figure, ax: Axes, sweep: Sweep) -> Axes:
     return strip
 
 
+#: marker of each event kind on the top edge of the bifurcation panel (analysis.events)
+EVENT_MARKS = {
+    "jump": ("v", "jump"),
+    "period_doubling": ("D", "period doubling"),
+    "grazing": ("|", "grazing"),
+    "chaos_onset": (">", "chaos onset"),
+    "chaos_end": ("<", "chaos end"),
+}
+#: height of one row of event marks, in axes fraction of the bifurcation panel
+EVENT_ROW = 0.035
+
+
+def event_marks(ax: Axes, sweep: Sweep) -> list:
+    """Mark the bifurcation events of the figure's lines on the top edge of ``ax``: one row
+    per line (its colour), one marker per kind, a thin dotted line down the panel at each
+    jump and period doubling; hysteresis intervals as a grey bar above the rows. Returns the
+    legend entries of the kinds present."""
+    if sweep.events is None or not sweep.events.events:
+        return []
+    trans = mtransforms.blended_transform_factory(ax.transData, ax.transAxes)
+    kinds: set[str] = set()
+    names = [ln.name for ln in sweep.lines]
+    for e in sweep.events.events:
+        if e.kind == "hysteresis":
+            ax.plot(
+                [e.lower, e.upper],
+                [0.985, 0.985],
+                transform=trans,
+                color="0.35",
+                lw=3.0,
+                solid_capstyle="butt",
+                zorder=6,
+                clip_on=False,
+            )
+            kinds.add(e.kind)
+            continue
+        if e.line not in names or e.kind not in EVENT_MARKS:
+            continue
+        row = names.index(e.line)
+        y = 0.95 - EVENT_ROW * row
+        marker, _ = EVENT_MARKS[e.kind]
+        edge = sweep.colors[row] if marker == "|" else "black"
+        ax.plot(
+            [e.value],
+            [y],
+            transform=trans,
+            ls="none",
+            marker=marker,
+            ms=5.5,
+            mfc=sweep.colors[row],
+            mec=edge,
+            mew=0.5 if marker != "|" else 1.2,
+            zorder=7,
+            clip_on=False,
+        )
+        if e.kind in ("jump", "period_doubling"):
+            ax.axvline(e.value, color=sweep.colors[row], lw=0.6, ls=":", zorder=1)
+        kinds.add(e.kind)
+    handles = [
+        Line2D([], [], ls="none", marker=m, ms=5.5, mfc="white", mec="black", mew=0.6, label=t)
+        for k, (m, t) in EVENT_MARKS.items()
+        if k in kinds
+    ]
+    if "hysteresis" in kinds:
+        handles.append(Line2D([], [], color="0.35", lw=3.0, label="hysteresis"))
+    return handles
+
+
 def figure(sweep: Sweep, index: int = 0) -> Figure:
     """The bifurcation figure of observable ``index`` (not saved).
 
@@ -169,6 +239,13 @@ def figure(sweep: Sweep, index: int = 0) -> Figure:
         handles = line_handles(sweep) + shade(axes, sweep_chaos(sweep))
         poincare_dots(ax_bif, sweep, index)
         robust_ylim(ax_bif, sweep_poincare_values(sweep.lines, index))
+        if index == 0:
+            lo, hi = ax_bif.get_ylim()
+            n_rows = len(sweep.lines) + 1
+            if sweep.events is not None and sweep.events.events:
+                # head room for the rows of event marks
+                ax_bif.set_ylim(lo, hi + (hi - lo) * EVENT_ROW * n_rows / (1 - EVENT_ROW * n_rows))
+            handles += event_marks(ax_bif, sweep)
         ax_bif.set_ylabel(sweep.observable_label(index))
         if ax_lle is not None:
             plot_rows(ax_lle, sweep, lambda ln: ln.lle if ln.lyapunov.shape[1] else None)

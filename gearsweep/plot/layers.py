@@ -39,7 +39,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from gearsweep.records import StochasticRecord
+from gearsweep.records import EventTable, StochasticRecord
 from gearsweep.store import LineData, StoreReader
 
 FORMATS = ("png", "pdf", "svg")
@@ -372,6 +372,7 @@ class Sweep:
     lines: list[LineData]
     study: str = ""
     model: str = ""
+    events: EventTable | None = None
     colors: list[str] = field(init=False)
     styles: list[str] = field(init=False)
 
@@ -383,7 +384,7 @@ class Sweep:
     def read(cls, reader: StoreReader) -> Sweep | None:
         """The store's sweep lines, or None when it has none."""
         lines = [ln for ln in reader.lines() if ln.n > 0]
-        return cls(lines, *study_model(reader)) if lines else None
+        return cls(lines, *study_model(reader), reader.events()) if lines else None
 
     @property
     def first(self) -> LineData:

@@ -191,6 +191,8 @@ def line_groups(study: Study, model: Model, lines: list[LinePlan]) -> list[Group
             "observable": len(obs),
             "exponent": k,
             "state": model.dim,
+            "switch": model.n_switch,
+            "extreme": 2,
             **spec_sizes,
         }
         static = {
@@ -199,6 +201,7 @@ def line_groups(study: Study, model: Model, lines: list[LinePlan]) -> list[Group
             "observable": [o.encode() for o in obs],
             "exponent": np.arange(1, k + 1),
             "state": [s.encode() for s in model.state_names],
+            "switch": [s.encode() for s in model.switch_name_list()],
             **spec_static,
         }
         spec, group_units = SWEEP_LINE, units

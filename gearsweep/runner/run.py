@@ -22,6 +22,7 @@ from gearsweep.config import Study, dump_study
 from gearsweep.config.resources import estimate_bytes
 from gearsweep.models import get_model
 from gearsweep.records import StochasticRecord
+from gearsweep.runner.events import find_events
 from gearsweep.runner.plan import (
     default_jobs,
     effective_jobs,
@@ -170,6 +171,17 @@ def _open_writer(study: Study, out: Path, resume: bool, overwrite: bool, header:
         raise RunError(f"{exc}; nothing was written") from None
 
 
+def wants_events(study: Study, lines) -> bool:
+    """The study asks for bifurcation events and has a 1-parameter line of a model parameter
+    (a solver count cannot be bisected)."""
+    return (
+        study.analysis.events.enabled
+        and study.sweep is not None
+        and not study.sweep.parameter.startswith("solver.")
+        and any(line.rows is None for line in lines)
+    )
+
+
 def count_failed(store: Path) -> int:
     """Failed sweep points, kept points and Monte Carlo draws of a store (a diverged response,
     status RUNAWAY, is a result of a sweep or map point, not a failure)."""
@@ -312,8 +324,17 @@ def _run_locked(
                 bar = _bar(study, n_points, sweep.points_done(), quiet)
                 sweep.progress = bar.update if bar is not None else None
                 stochastic: StochasticRecord | None = None
+                events = None
                 with TaskPool(used, backend, scheduler) as pool:
                     pool.run(sweep.first_tasks(), sweep.on_result)
+                    if wants_events(study, lines):
+                        if bar is not None:
+                            bar.close()
+                            bar = _bar(study, 0, 0, quiet, f"{study.study} events")
+                        events = find_events(
+                            study, lines, writer, pool, bar.update if bar is not None else None
+                        )
+                        n_points += sum(e.evaluations for e in events.events)
                     if study.stochastic is not None:
                         if bar is not None:
                             bar.close()
@@ -336,7 +357,9 @@ def _run_locked(
                     exit_code=exc.exit_code,
                     resumed=resumed,
                 )
-            path = writer.finish({"jobs": jobs, "jobs_used": used, "backend": backend}, stochastic)
+            path = writer.finish(
+                {"jobs": jobs, "jobs_used": used, "backend": backend}, stochastic, events
+            )
     except BaseException:
         writer.close()
         raise

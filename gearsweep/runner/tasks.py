@@ -150,6 +150,7 @@ def compute_point(
             period=found,
             forcing_period=period,
             steps_per_period=solver.steps_per_period,
+            switch_range=res.switch_range,
         )
         if res.status == st.OK:
             if analysis.zero_one:

@@ -84,6 +84,7 @@ def model_block(model: Model) -> str:
         f"N_OBSERVABLES = {len(model.observables)}",
         f"SWITCH_KIND = {tuple(kinds) if kinds else (0,)!r}",
         f"ANY_EVENT_MAP = {any(k != 0 for k in kinds)}",
+        f"HAS_JUMP = {any(k == 1 for k in kinds)}",
         f"HAS_JACOBIAN = {'jacobian' in have}",
         f"HAS_GRADIENT = {'switching_gradient' in have}",
         f"HAS_RESET_JACOBIAN = {'reset_jacobian' in have}",

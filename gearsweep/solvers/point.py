@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -32,6 +32,9 @@ class PointResult:
         ``periods * period``)
     sliding : (surface index, time) where the motion started to slide on a jump surface
         (status SLIDING), else None
+    switch_range : (n_switch, 2) least and greatest value of each switching function over
+        the analysed periods (NaN: none analysed); a sign change of either along a parameter
+        is a grazing of that surface
     """
 
     status: int
@@ -46,6 +49,7 @@ class PointResult:
     n_events_analysed: int = 0
     sliding: tuple[int, float] | None = None
     surface_names: tuple[str, ...] = ()
+    switch_range: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
 
     @property
     def message(self) -> str:
@@ -146,7 +150,7 @@ def integrate(
         float(separation),
     )
     status, y, V, lyap, poincare, n_poincare, rms_v, n_events, n_hist_done, per = out[:10]
-    counts, pair_lle, info = out[10:]
+    counts, pair_lle, info, switch_range = out[10:]
     if want_pair:
         lyap = np.array([pair_lle])
     sliding = None
@@ -165,6 +169,7 @@ def integrate(
         n_events_analysed=int(counts[0]),
         sliding=sliding,
         surface_names=tuple(model.switch_name_list()),
+        switch_range=np.array(switch_range),
     )
 
 

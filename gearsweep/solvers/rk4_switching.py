@@ -25,15 +25,26 @@ Events, by the kind each surface declares (``SWITCH_KIND``):
 * **jump** (field discontinuous): ``s_i`` flips and the tangent vectors get the saltation matrix
   S = I + (f⁺ − f⁻) ∇gᵀ / (∇g·f⁻ + ∂g/∂τ), f⁻, f⁺ the right-hand sides on the old and the new
   branch at the event. If the new branch's field points back into the surface as well
-  (∇g·f⁺ + ∂g/∂τ has the other sign than ∇g·f⁻ + ∂g/∂τ), the motion would slide along the
-  surface (Filippov); this engine does not integrate sliding modes: the point stops with status
-  SLIDING and the surface index and time are returned.
+  (∇g·f⁺ + ∂g/∂τ has the other sign than ∇g·f⁻ + ∂g/∂τ), the motion slides along the surface
+  (Filippov sliding, e.g. sticking under dry friction): see "Sliding modes" below.
 * **reset** (the state jumps, y⁺ = R(y⁻), e.g. an impact with restitution): the state is reset,
   ``s_i`` is set to the side the flow leaves the surface into, and the tangent vectors get
   S = R_y + (f⁺ − R_y f⁻) ∇gᵀ / (∇g·f⁻ + ∂g/∂τ).
 
 ∇g, ∂g/∂τ, R_y and the Jacobian J come from the model when it defines them, else from central
 finite differences on the current branch.
+
+Sliding modes (Filippov 1988, §2.4; Dieci & Lopez 2009). On jump surface i the branch sign is
+set to s_i = 0 and the field is the convex combination f_s = (1 − α) f₋ + α f₊ of the two sides'
+fields (f₋: s_i = −1, f₊: s_i = +1) with α = h₋ / (h₋ − h₊), h± = ∇g·f± + ∂g/∂τ, the one that
+keeps the motion on the surface (∇g·f_s + ∂g/∂τ = 0). At the entry the tangent vectors get
+S = I + (f_s − f⁻)∇gᵀ / (∇g·f⁻ + ∂g/∂τ) (f⁻ the field the motion arrived with), which maps them
+into the surface; while sliding they follow the Jacobian of f_s (central differences: α depends
+on the state); the motion leaves where h₋ or h₊ reaches zero (located like a crossing; α = 0 or
+1 there, the field is continuous and S = I) into that side. Every entry and exit counts as an
+event. Sliding on two surfaces at once is not integrated: the point stops with status SLIDING
+and the surface index and time are returned. For a g linear in y and free of τ (a sliding
+velocity) the motion stays on the surface to rounding.
 
 The tangent vectors V (DIM, k) obey V' = J(y) V on the same branch as the state. At the end of
 every forcing period V is re-orthonormalized by modified Gram-Schmidt (QR); the logarithms of
@@ -79,6 +90,7 @@ N_SWITCH = 1
 N_OBSERVABLES = 1
 SWITCH_KIND = (0,)
 ANY_EVENT_MAP = False
+HAS_JUMP = False
 HAS_JACOBIAN = True
 HAS_GRADIENT = True
 HAS_RESET_JACOBIAN = True
@@ -131,6 +143,136 @@ def _fd_jacobian(y, e, p, s, jac):
             jac[i, m] = (fp[i] - fm[i]) * inv
 
 
+@kernel_function
+def _reseed(V, c, normal, sliding):
+    """V[:, c] = the canonical basis vector that keeps most of its length when orthogonalized
+    against V[:, :c] (orthonormal) and, while ``sliding``, against the surface normal
+    ``normal`` (DIM,) too (a perturbation off the surface is pulled back onto it at once), so
+    orthogonalized and normalized; 0 where no direction is left."""
+    n = stack_array_1d(DIM)
+    nn = 0.0
+    if sliding:
+        for i in range(DIM):
+            n[i] = normal[i]
+        for c2 in range(c):
+            dot = 0.0
+            for i in range(DIM):
+                dot += n[i] * V[i, c2]
+            for i in range(DIM):
+                n[i] -= dot * V[i, c2]
+        for i in range(DIM):
+            nn += n[i] * n[i]
+        nn = math.sqrt(nn)
+    use_n = sliding and nn > 1e-12
+    if use_n:
+        for i in range(DIM):
+            n[i] /= nn
+    best = 0
+    best_len = -1.0
+    for m in range(DIM):
+        # |e_m − its projections on V[:, :c] and n|² = 1 − Σ V[m, c2]² − n_m²
+        length = 1.0
+        for c2 in range(c):
+            length -= V[m, c2] * V[m, c2]
+        if use_n:
+            length -= n[m] * n[m]
+        if length > best_len:
+            best_len = length
+            best = m
+    for i in range(DIM):
+        V[i, c] = 1.0 if i == best else 0.0
+    if best_len < 1e-12:
+        V[best, c] = 0.0  # the tangent space of the motion is used up
+        return
+    for c2 in range(c):
+        dot = V[best, c2]
+        for i in range(DIM):
+            V[i, c] -= dot * V[i, c2]
+    if use_n:
+        dot = n[best]
+        for i in range(DIM):
+            V[i, c] -= dot * n[i]
+    norm = 0.0
+    for i in range(DIM):
+        norm += V[i, c] * V[i, c]
+    norm = math.sqrt(norm)
+    for i in range(DIM):
+        V[i, c] /= norm
+
+
+@kernel_inline
+def _sliding_surface(s):
+    """The surface the motion slides on (its branch sign is 0), or -1."""
+    if HAS_JUMP:
+        for i in range(N_SWITCH):
+            if s[i] == 0.0:
+                return i
+    return -1
+
+
+@kernel_function
+def _side_rates(tau, y, e, p, s, i, fm, fp):
+    """(h₋, h₊) = ∇g_i·f± + ∂g_i/∂τ with f₋ (s_i = −1) into ``fm`` and f₊ (s_i = +1) into
+    ``fp``; s_i is left as it was."""
+    grad = stack_array_1d(GRAD_LEN)
+    gw = stack_array_1d(N_SWITCH_ALLOC)
+    keep = s[i]
+    s[i] = -1.0
+    rhs(y, e, p, s, fm)
+    s[i] = 1.0
+    rhs(y, e, p, s, fp)
+    s[i] = keep
+    _surface_gradient(tau, y, p, i, grad, gw)
+    hm = grad[DIM]
+    hp = grad[DIM]
+    for m in range(DIM):
+        hm += grad[m] * fm[m]
+        hp += grad[m] * fp[m]
+    return hm, hp
+
+
+@kernel_function
+def _sliding_rhs(tau, y, e, p, s, i, dy):
+    """dy = f_s, the Filippov field on surface i (s_i = 0)."""
+    fm = stack_array_1d(DIM)
+    fp = stack_array_1d(DIM)
+    hm, hp = _side_rates(tau, y, e, p, s, i, fm, fp)
+    den = hm - hp
+    alpha = hm / den if den != 0.0 else 0.5
+    for m in range(DIM):
+        dy[m] = fm[m] + alpha * (fp[m] - fm[m])
+
+
+@kernel_function
+def _sliding_jacobian(tau, y, e, p, s, i, jac):
+    """jac = d f_s / d y by central differences (α depends on the state)."""
+    yp = stack_array_1d(DIM)
+    fp = stack_array_1d(DIM)
+    fm = stack_array_1d(DIM)
+    for m in range(DIM):
+        yp[m] = y[m]
+    for m in range(DIM):
+        d = FD_STEP * max(1.0, abs(y[m]))
+        yp[m] = y[m] + d
+        _sliding_rhs(tau, yp, e, p, s, i, fp)
+        yp[m] = y[m] - d
+        _sliding_rhs(tau, yp, e, p, s, i, fm)
+        yp[m] = y[m]
+        inv = 0.5 / d
+        for r in range(DIM):
+            jac[r, m] = (fp[r] - fm[r]) * inv
+
+
+@kernel_inline
+def _vector_field(tau, y, e, p, s, dy):
+    """rhs on branch s, or the sliding field where a branch sign is 0."""
+    i = _sliding_surface(s)
+    if i >= 0:
+        _sliding_rhs(tau, y, e, p, s, i, dy)
+    else:
+        rhs(y, e, p, s, dy)
+
+
 @kernel_inline
 def _field(tau, y, V, e, p, s, g, plain, dy, dV, jac, k):
     """dy = f(y), dV = J(y) V on branch s; with ``plain`` the branch is taken from y itself."""
@@ -138,9 +280,15 @@ def _field(tau, y, V, e, p, s, g, plain, dy, dV, jac, k):
         switching(tau, y, p, g)
         for i in range(N_SWITCH):
             s[i] = 1.0 if g[i] >= 0.0 else -1.0
-    rhs(y, e, p, s, dy)
+    slide = _sliding_surface(s)
+    if slide >= 0:
+        _sliding_rhs(tau, y, e, p, s, slide, dy)
+    else:
+        rhs(y, e, p, s, dy)
     if k > 0:
-        if HAS_JACOBIAN:
+        if slide >= 0:
+            _sliding_jacobian(tau, y, e, p, s, slide, jac)
+        elif HAS_JACOBIAN:
             jacobian(y, e, p, s, jac)
         else:
             _fd_jacobian(y, e, p, s, jac)
@@ -185,9 +333,10 @@ def _rk4(tau, y, V, h, e1, e2, e3, p, s, g, plain, yout, Vout, wy, wV, ytmp, Vtm
 
 @kernel_function
 def _crossed(g, s):
-    """True if some switching function has left the side recorded in s."""
+    """True if some switching function has left the side recorded in s (a surface the motion
+    slides on, s_i = 0, is left through :func:`_side_rates` instead)."""
     for i in range(N_SWITCH):
-        if (g[i] >= 0.0) != (s[i] > 0.0):
+        if s[i] != 0.0 and (g[i] >= 0.0) != (s[i] > 0.0):
             return True
     return False
 
@@ -246,13 +395,14 @@ def _event_map(tau, y, V, e, p, s, i, k, gw):
     """Apply the event of jump or reset surface ``i`` at (tau, y) on the surface, excitation
     ``e``: new branch sign, reset state, saltation matrix on the tangent vectors V (DIM, k).
 
-    Returns OK, or SLIDING when both sides' fields point into a jump surface (Filippov sliding,
-    not integrated by this engine).
+    Where both sides' fields point into a jump surface the motion starts to slide on it
+    (s_i = 0, tangent vectors mapped into the surface). Returns OK, or SLIDING when it would
+    slide on a second surface at once (not integrated).
     """
     fm = stack_array_1d(DIM)
     fp = stack_array_1d(DIM)
     grad = stack_array_1d(GRAD_LEN)
-    rhs(y, e, p, s, fm)
+    _vector_field(tau, y, e, p, s, fm)
     _surface_gradient(tau, y, p, i, grad, gw)
     h_minus = grad[DIM]
     for m in range(DIM):
@@ -260,12 +410,25 @@ def _event_map(tau, y, V, e, p, s, i, k, gw):
     kind = SWITCH_KIND[i]
     if kind == JUMP:
         s[i] = -s[i]
-        rhs(y, e, p, s, fp)
+        _vector_field(tau, y, e, p, s, fp)
         h_plus = grad[DIM]
         for m in range(DIM):
             h_plus += grad[m] * fp[m]
         if h_plus * h_minus <= 0.0:
-            return SLIDING
+            if _sliding_surface(s) >= 0:
+                return SLIDING  # already sliding on another surface
+            # Filippov sliding: f_s = f⁻ + β (f⁺ − f⁻) keeps ∇g·f_s + ∂g/∂τ = 0
+            beta = h_minus / (h_minus - h_plus) if h_minus != h_plus else 0.5
+            s[i] = 0.0
+            if k > 0 and h_minus != 0.0:
+                for j in range(k):
+                    c = 0.0
+                    for m in range(DIM):
+                        c += grad[m] * V[m, j]
+                    c *= beta / h_minus
+                    for m in range(DIM):
+                        V[m, j] += (fp[m] - fm[m]) * c
+            return OK
         if k > 0 and h_minus != 0.0:
             for j in range(k):
                 c = 0.0
@@ -383,7 +546,15 @@ def _substeps(
             k,
         )
         switching(t_start + rem, ynew, p, ge)
-        if not _crossed(ge, s):
+        slide = _sliding_surface(s)
+        leave = 0  # sliding: -1 / +1 the side the motion leaves into within this sub-step
+        if slide >= 0:
+            hm, hp = _side_rates(t_start + rem, ynew, ew[2], p, s, slide, ytmp, wy[3])
+            if hm <= 0.0:
+                leave = -1
+            elif hp >= 0.0:
+                leave = 1
+        if not _crossed(ge, s) and leave == 0:
             for i in range(DIM):
                 y[i] = ynew[i]
                 for j in range(k):
@@ -397,7 +568,7 @@ def _substeps(
         gtol = 1e-13 * scale
         for i in range(N_SWITCH):
             gend[i] = ge[i]
-            crossed[i] = 1.0 if (ge[i] >= 0.0) != (s[i] > 0.0) else 0.0
+            crossed[i] = 1.0 if s[i] != 0.0 and (ge[i] >= 0.0) != (s[i] > 0.0) else 0.0
         theta_min = rem
         i_min = -1
         for i in range(N_SWITCH):
@@ -457,6 +628,65 @@ def _substeps(
             if c < theta_min or i_min < 0:
                 theta_min = c
                 i_min = i
+        exiting = False
+        if leave != 0:
+            # the end of the sliding: the zero of h₋ (leave = −1) or of −h₊ (leave = +1)
+            a = 0.0
+            b = rem
+            hm, hp = _side_rates(t_start, y, ew[0], p, s, slide, ytmp, wy[3])
+            fa = max(hm if leave < 0 else -hp, 1e-300)  # > 0: still sliding at the start
+            excitation(t_start + rem, p, ew[2])
+            hm, hp = _side_rates(t_start + rem, ynew, ew[2], p, s, slide, ytmp, wy[3])
+            fb = hm if leave < 0 else -hp
+            side = 0
+            c = b
+            for _ in range(100):
+                c = (fa * b - fb * a) / (fa - fb)
+                if not (c > a and c < b):
+                    c = 0.5 * (a + b)
+                excitation(t_start + 0.5 * c, p, ew[1])
+                excitation(t_start + c, p, ew[2])
+                _rk4(
+                    t_start,
+                    y,
+                    V,
+                    c,
+                    ew[0],
+                    ew[1],
+                    ew[2],
+                    p,
+                    s,
+                    g,
+                    False,
+                    ynew,
+                    Vnew,
+                    wy,
+                    wV,
+                    ytmp,
+                    Vtmp,
+                    jac,
+                    0,
+                )
+                hm, hp = _side_rates(t_start + c, ynew, ew[2], p, s, slide, ytmp, wy[3])
+                fc = hm if leave < 0 else -hp
+                if abs(fc) <= gtol or b - a <= 1e-15 * h:
+                    break
+                if fc <= 0.0:
+                    b = c
+                    fb = fc
+                    if side == -1:
+                        fa *= 0.5
+                    side = -1
+                else:
+                    a = c
+                    fa = fc
+                    if side == 1:
+                        fb *= 0.5
+                    side = 1
+            if c < theta_min or i_min < 0:
+                theta_min = c
+                i_min = slide
+                exiting = True
         # Land on the earliest surface with the tangent vectors, then apply the event.
         t_event = t_start + theta_min
         excitation(t_start + 0.5 * theta_min, p, ew[1])
@@ -487,7 +717,9 @@ def _substeps(
             for j in range(k):
                 V[i, j] = Vnew[i, j]
         switching(t_event, y, p, ge)
-        if not ANY_EVENT_MAP or SWITCH_KIND[i_min] == KINK:
+        if exiting:
+            s[i_min] = float(leave)  # the field is continuous there: S = I
+        elif not ANY_EVENT_MAP or SWITCH_KIND[i_min] == KINK:
             s[i_min] = -s[i_min]
         else:
             if _event_map(t_event, y, V, ew[2], p, s, i_min, k, gend) != OK:
@@ -546,7 +778,8 @@ def _step(
     crossing = False
     if locate:
         switching(tau + h, ynew, p, ge)
-        crossing = _crossed(ge, s)
+        # while sliding, the sub-steps watch for the end of the sliding
+        crossing = _crossed(ge, s) or _sliding_surface(s) >= 0
     if crossing:
         return _substeps(
             y,
@@ -640,6 +873,10 @@ def integrate_point(
     counts : (2,) int64: events in the analysed periods, events of the second trajectory
     pair_lyapunov : two-trajectory largest exponent per unit time (NaN unless pair and OK)
     info : (2,) float64: surface index and time of a SLIDING stop (else NaN)
+    switch_range : (N_SWITCH, 2) least and greatest value of each switching function over the
+        analysed periods (at the step ends, each local extremum refined by the parabola
+        through it and its two neighbours: error O(h³)); its sign changes along a parameter
+        are the grazings (the orbit starts or stops touching the surface). NaN if none.
     """
     n_out = obs_index.shape[0]
     y = y0.copy()
@@ -651,6 +888,7 @@ def integrate_point(
     obs = np.empty(N_OBSERVABLES)
     counts = np.zeros(2, np.int64)
     extra = np.full(3, np.nan)  # pair exponent, sliding surface, sliding time
+    grange = np.full((N_SWITCH_ALLOC, 2), np.nan)
     out = _periods(
         y,
         V,
@@ -678,6 +916,7 @@ def integrate_point(
         d0,
         counts,
         extra,
+        grange,
     )
     status, n_poincare, n_events, n_hist, per = out
     return (
@@ -694,6 +933,7 @@ def integrate_point(
         counts,
         extra[0],
         extra[1:].copy(),
+        grange[:N_SWITCH],
     )
 
 
@@ -725,6 +965,7 @@ def _periods(
     d0,
     counts,
     extra,
+    grange,
 ):
     """The time loop of :func:`integrate_point`.
 
@@ -756,6 +997,17 @@ def _periods(
     es = stack_array_2d(3, N_EXCITATION_ALLOC)
     info = stack_array_1d(2)
     lsum = stack_array_1d(N_TANGENT)
+    rgrad = stack_array_1d(GRAD_LEN)  # a sliding surface's gradient (reseeding)
+    # switching values of the last two analysed step ends (extremum refinement)
+    gp1 = stack_array_1d(N_SWITCH_ALLOC)
+    gp2 = stack_array_1d(N_SWITCH_ALLOC)
+    gcur = stack_array_1d(N_SWITCH_ALLOC)
+    gmin = stack_array_1d(N_SWITCH_ALLOC)
+    gmax = stack_array_1d(N_SWITCH_ALLOC)
+    for i in range(N_SWITCH):
+        gmin[i] = np.inf
+        gmax[i] = -np.inf
+    n_range = 0
     # the second trajectory of the two-trajectory estimate (no tangent vectors: k = 0)
     z = stack_array_1d(DIM)
     sz = stack_array_1d(N_SWITCH_ALLOC)
@@ -874,6 +1126,23 @@ def _periods(
                     status = SWITCH_LIMIT if ev == -1 else SLIDING
                     break
                 n_events_pair += ev
+            if analysed and N_SWITCH > 0:
+                switching(tau + h, y, p, gcur)
+                for i in range(N_SWITCH):
+                    v = gcur[i]
+                    if n_range >= 2:
+                        a = gp2[i]
+                        b = gp1[i]
+                        curv = a - 2.0 * b + v
+                        if curv != 0.0 and ((b <= a and b <= v) or (b >= a and b >= v)):
+                            vertex = b - (v - a) * (v - a) / (8.0 * curv)
+                            gmin[i] = min(gmin[i], vertex)
+                            gmax[i] = max(gmax[i], vertex)
+                    gmin[i] = min(gmin[i], v)
+                    gmax[i] = max(gmax[i], v)
+                    gp2[i] = gp1[i]
+                    gp1[i] = v
+                n_range += 1
             if analysed:
                 if want_rms:
                     # e3: the excitation at the end of the step (the step's own values; the
@@ -925,7 +1194,21 @@ def _periods(
                 for i in range(DIM):
                     norm += V[i, c] * V[i, c]
                 norm = math.sqrt(norm)
-                if not (norm > 0.0 and math.isfinite(norm)):
+                if not math.isfinite(norm):
+                    status = NONFINITE
+                    break
+                if HAS_JUMP and norm < 1e-280:
+                    # a sliding motion collapsed this direction (rank of V below k): its
+                    # exponent is −∞; go on with a unit vector orthogonal to the others (and,
+                    # still sliding, to the surface's normal), or 0 if there is none
+                    slide = _sliding_surface(s)
+                    if slide >= 0:
+                        _surface_gradient(t_end if not periodic else 0.0, y, p, slide, rgrad, g)
+                    _reseed(V, c, rgrad, slide >= 0)
+                    if analysed:
+                        lsum[c] = -np.inf
+                    continue
+                if norm == 0.0:
                     status = NONFINITE
                     break
                 for i in range(DIM):
@@ -958,6 +1241,10 @@ def _periods(
             V_io[i, c] = V[i, c]
     counts[0] = n_events_analysed
     counts[1] = n_events_pair
+    if n_range > 0:
+        for i in range(N_SWITCH):
+            grange[i, 0] = gmin[i]
+            grange[i, 1] = gmax[i]
     if status == OK:
         t_analysed = periods * period
         for c in range(k):

@@ -33,8 +33,8 @@ MESSAGES = {
     RUNAWAY: "state exceeded the runaway limit (unbounded response); check damping and forcing",
     SWITCH_LIMIT: "too many switching crossings within one step (chattering or grazing); "
     "try more steps_per_period or raise solver.max_switches_per_step",
-    SLIDING: "sliding motion on a jump surface (both sides' fields point into it: Filippov "
-    "sliding, which this engine does not integrate); the point is stopped there",
+    SLIDING: "sliding motion on two jump surfaces at once (Filippov sliding of codimension 2, "
+    "which this engine does not integrate); the point is stopped there",
     WORKER_LOST: "the worker process computing this point died each time it was tried (killed, "
     "out of memory or crashed); rerun with fewer --jobs or look at the system log",
     EXCEPTION: "the worker raised an exception (message recorded in the store)",
@@ -47,6 +47,7 @@ MESSAGES = {
 def sliding_message(surface: str, tau: float) -> str:
     """The message of a SLIDING stop, with the surface and the time."""
     return (
-        f"sliding motion on surface {surface} at τ = {tau:.6g} (both sides' fields point into "
-        "it: Filippov sliding, which this engine does not integrate); the point is stopped there"
+        f"sliding motion on surface {surface} at τ = {tau:.6g} while sliding on another jump "
+        "surface (Filippov sliding of codimension 2, which this engine does not integrate); the "
+        "point is stopped there"
     )

@@ -28,8 +28,9 @@ from typing import Any
 #: Store schema version. Version 2: layout as data, fixed-length status messages, per-line
 #: units and forcing periods, per-draw status of Monte Carlo, verified quadrature. Version 3:
 #: spectra and the 0–1 test per point, cases (`/sweep/<case>/<direction>`), maps (`/map/…`),
-#: the observables of kept histories.
-SCHEMA_VERSION = 3
+#: the observables of kept histories. Version 4: the range of every switching function per
+#: point (`switch_range`, grazing) and the bifurcation events of each line (`/events`).
+SCHEMA_VERSION = 4
 
 NAN = math.nan
 
@@ -315,6 +316,25 @@ SWEEP_LINE = GroupSpec(
             role="static",
             scale=True,
         ),
+        _i(
+            "switch",
+            f"S{NAME_BYTES}",
+            ("switch",),
+            "-",
+            "switching-function names of the model (contacts, clearances, events)",
+            role="static",
+            scale=True,
+        ),
+        _i(
+            "extreme",
+            "S8",
+            ("extreme",),
+            "-",
+            "least and greatest value",
+            role="static",
+            value=(b"min", b"max"),
+            scale=True,
+        ),
         _f(
             "poincare",
             ("values", "sample", "observable"),
@@ -403,6 +423,15 @@ SWEEP_LINE = GroupSpec(
             "steps_per_period",
         ),
         _f("compute_s", ("values",), "s", "wall time of the point in its worker", "compute_s"),
+        _f(
+            "switch_range",
+            ("values", "switch", "extreme"),
+            "-",
+            "least and greatest value of each switching function over the analysed periods "
+            "(the orbit touches surface i where they straddle 0; their sign changes along "
+            "the line are grazings)",
+            "switch_range",
+        ),
         *_spectral_statics(),
         *_spectral_rows(("values",)),
         _i(
@@ -872,4 +901,83 @@ CONDITIONS = {
     "both": lambda r: r.monte_carlo is not None and r.quadrature is not None,
 }
 
-GROUPS = (ROOT, SWEEP_LINE, MAP, KEPT_POINT, RUN, STOCHASTIC)
+EVENTS = GroupSpec(
+    "events",
+    "bifurcation events found along the sweep lines (`analysis.events`; "
+    "gearsweep.analysis.events), one entry per event, by line then by value",
+    (
+        _i(
+            "line",
+            f"S{NAME_BYTES}",
+            ("event",),
+            "-",
+            "sweep line (`<case>/both` for hysteresis between its forward and backward lines)",
+            "line",
+        ),
+        _i(
+            "kind",
+            "S32",
+            ("event",),
+            "-",
+            "jump, hysteresis, period_doubling, grazing, chaos_onset or chaos_end",
+            "kind",
+        ),
+        _f("lower", ("event",), "{parameter_unit}", "lower end of the bracket", "lower"),
+        _f("upper", ("event",), "{parameter_unit}", "upper end of the bracket", "upper"),
+        _f(
+            "value",
+            ("event",),
+            "{parameter_unit}",
+            "middle of the bracket: the event's location",
+            "value",
+        ),
+        _i(
+            "detail",
+            f"S{MESSAGE_BYTES}",
+            ("event",),
+            "-",
+            "what changes (in ascending "
+            "parameter order), e.g. `P1 → P2`, `back_side_contact: starts crossing`",
+            "detail",
+        ),
+        _i(
+            "surface",
+            f"S{NAME_BYTES}",
+            ("event",),
+            "-",
+            "switching function of a grazing ('' otherwise)",
+            "surface",
+        ),
+        _i("evaluations", "i4", ("event",), "-", "kernel calls of the bisection", "evaluations"),
+        _i(
+            "located",
+            "u1",
+            ("event",),
+            "-",
+            "1: the bracket is within the tolerance; 0: a "
+            "point failed or the iteration limit was reached",
+            "located",
+        ),
+        _f(
+            "jump_size",
+            ("event",),
+            "-",
+            "Hausdorff distance of the final bracket's Poincaré "
+            "sets over the line's range (NaN: hysteresis)",
+            "jump_size",
+        ),
+    ),
+    (
+        AttrSpec("parameter", "str", "swept parameter"),
+        AttrSpec("parameter_unit", "str", "its unit"),
+        AttrSpec(
+            "tolerance",
+            "json",
+            "bracket width asked for per line (`analysis.events."
+            "tolerance`, or 1/32 of the grid spacing)",
+        ),
+        AttrSpec("jump_fraction", "float", "`analysis.events.jump_fraction`"),
+    ),
+)
+
+GROUPS = (ROOT, SWEEP_LINE, MAP, KEPT_POINT, RUN, STOCHASTIC, EVENTS)

@@ -22,6 +22,8 @@ from gearsweep import __version__
 from gearsweep.analysis.classify import MOTION_NAMES, is_chaotic
 from gearsweep.records import (
     CriticalCurveRecord,
+    Event,
+    EventTable,
     LLEMapRecord,
     MonteCarloRecord,
     QuadratureRecord,
@@ -30,6 +32,7 @@ from gearsweep.records import (
 from gearsweep.solvers.status import MESSAGES, RUNAWAY, is_failure
 from gearsweep.store.journal import count_records
 from gearsweep.store.layout import (
+    EVENTS,
     KEPT_POINT,
     MAP,
     ROOT,
@@ -100,6 +103,8 @@ class LineData:
     observable: list[str]
     exponent: np.ndarray
     state: list[str]
+    switch: list[str]
+    extreme: list[str]
     poincare: np.ndarray
     lyapunov: np.ndarray
     rms: np.ndarray
@@ -112,6 +117,7 @@ class LineData:
     forcing_period: np.ndarray
     steps_per_period: np.ndarray
     compute_s: np.ndarray
+    switch_range: np.ndarray
     spectral: list[str]
     frequency: np.ndarray
     peak: np.ndarray
@@ -438,6 +444,30 @@ class StoreReader:
             )
             for k in keys
         ]
+
+    def events(self) -> EventTable | None:
+        """The bifurcation events (``/events``), None if the study did not look for them."""
+        group = self._f.get("events")
+        if not isinstance(group, h5py.Group):
+            return None
+        cols = _group_fields(group, EVENTS.datasets, ())
+        attrs = {a.name: _attr(group, a) for a in EVENTS.attrs}
+        n = len(cols["kind"])
+        events = [
+            Event(
+                line=cols["line"][i],
+                kind=cols["kind"][i],
+                detail=cols["detail"][i],
+                lower=float(cols["lower"][i]),
+                upper=float(cols["upper"][i]),
+                evaluations=int(cols["evaluations"][i]),
+                located=bool(cols["located"][i]),
+                jump_size=float(cols["jump_size"][i]),
+                surface=cols["surface"][i],
+            )
+            for i in range(n)
+        ]
+        return EventTable(events, **attrs)
 
     def stochastic(self) -> StochasticRecord | None:
         group = self._f.get("stochastic")

@@ -40,6 +40,7 @@ import numpy as np
 from gearsweep.store.journal import Journal
 from gearsweep.store.layout import (
     CONDITIONS,
+    EVENTS,
     KEPT_POINT,
     MAP,
     ROOT,
@@ -304,6 +305,10 @@ class StoreWriter:
         raw = os.pread(self._fd, slot.row_nbytes * rows, slot.offset + index * slot.row_nbytes)
         return np.frombuffer(raw, dtype=slot.dtype).reshape(slot.row_shape).copy()
 
+    def column(self, group: str, name: str) -> np.ndarray:
+        """All rows of dataset ``name`` of the row group ``group`` as written so far."""
+        return self._read(group, name)
+
     def row(self, group: str, name: str, index: int) -> np.ndarray:
         """Row ``index`` (flat) of dataset ``name`` of the row group ``group`` as written."""
         return self._read(group, name, index)
@@ -328,7 +333,7 @@ class StoreWriter:
 
     # -- the end ---------------------------------------------------------------------------
 
-    def finish(self, attrs: dict[str, Any], stochastic: Any = None) -> Path:
+    def finish(self, attrs: dict[str, Any], stochastic: Any = None, events: Any = None) -> Path:
         """Write the final attributes and the stochastic group into a copy of the partial
         store and move the copy into place (see the module docstring). Returns the path."""
         finishing = finishing_path(self.path)
@@ -344,6 +349,8 @@ class StoreWriter:
                         _set_attr(f, spec, attrs[spec.name])
                 if stochastic is not None:
                     write_stochastic(f, stochastic)
+                if events is not None:
+                    write_events(f, events)
             _fsync(finishing)
             os.replace(finishing, self.path)
         except OSError as exc:
@@ -387,6 +394,26 @@ def write_stochastic(f: h5py.File, record: Any) -> None:
         _create_dataset(group, spec, np.asarray(value, dtype=spec.dtype), units)
         present.add(spec.path)
     _attach_scales(group, STOCHASTIC, present)
+
+
+def write_events(f: h5py.File, record: Any) -> None:
+    """``/events`` from an :class:`~gearsweep.analysis.events.EventTable` with the attributes
+    ``parameter``, ``parameter_unit``, ``tolerance``, ``jump_fraction`` set on it."""
+    if "events" in f:
+        del f["events"]
+    group = f.create_group("events")
+    for spec in EVENTS.attrs:
+        _set_attr(group, spec, getattr(record, spec.name))
+    units = {"parameter_unit": record.parameter_unit}
+    for spec in EVENTS.datasets:
+        column = [getattr(e, spec.source) for e in record.events]
+        if spec.dtype.startswith("S"):
+            data = np.array(
+                [str(v).encode("utf-8")[: int(spec.dtype[1:])] for v in column], dtype=spec.dtype
+            )
+        else:
+            data = np.asarray(column, dtype=spec.dtype)
+        _create_dataset(group, spec, data, units)
 
 
 def _fsync(path: Path) -> None:
