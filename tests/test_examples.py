@@ -281,6 +281,7 @@ def test_sticking_is_integrated_as_filippov_sliding(force, kind):
     assert (var.lyapunov[0] > 0.05) == (kind == "chaotic"), var.lyapunov
 
 
+@pytest.mark.slow  # the only user of this example's 2-tangent kernel (a compile of ~30 s)
 def test_stuck_for_good_has_a_minus_infinite_exponent():
     """When the mass sticks for good (F = 0.2 < μN = 0.5) the motion lies on the surface: the
     direction across it is gone and its exponent is −∞; the one along it (the stuck position)
