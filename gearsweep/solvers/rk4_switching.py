@@ -124,8 +124,9 @@ FD_STEP = 6e-6
 
 
 @kernel_inline
-def _fd_jacobian(y, e, p, s, jac):
-    """jac = d rhs / d y on branch s by central differences (models without ``jacobian``)."""
+def _fd_jacobian(tau, y, e, p, s, jac):
+    """jac = d f / d y on branch s by central differences of :func:`_vector_field` (models
+    without ``jacobian``, and the sliding field, whose α depends on the state)."""
     yp = stack_array_1d(DIM)
     fp = stack_array_1d(DIM)
     fm = stack_array_1d(DIM)
@@ -134,9 +135,9 @@ def _fd_jacobian(y, e, p, s, jac):
     for m in range(DIM):
         d = FD_STEP * max(1.0, abs(y[m]))
         yp[m] = y[m] + d
-        rhs(yp, e, p, s, fp)
+        _vector_field(tau, yp, e, p, s, fp)
         yp[m] = y[m] - d
-        rhs(yp, e, p, s, fm)
+        _vector_field(tau, yp, e, p, s, fm)
         yp[m] = y[m]
         inv = 0.5 / d
         for i in range(DIM):
@@ -243,26 +244,6 @@ def _sliding_rhs(tau, y, e, p, s, i, dy):
         dy[m] = fm[m] + alpha * (fp[m] - fm[m])
 
 
-@kernel_function
-def _sliding_jacobian(tau, y, e, p, s, i, jac):
-    """jac = d f_s / d y by central differences (α depends on the state)."""
-    yp = stack_array_1d(DIM)
-    fp = stack_array_1d(DIM)
-    fm = stack_array_1d(DIM)
-    for m in range(DIM):
-        yp[m] = y[m]
-    for m in range(DIM):
-        d = FD_STEP * max(1.0, abs(y[m]))
-        yp[m] = y[m] + d
-        _sliding_rhs(tau, yp, e, p, s, i, fp)
-        yp[m] = y[m] - d
-        _sliding_rhs(tau, yp, e, p, s, i, fm)
-        yp[m] = y[m]
-        inv = 0.5 / d
-        for r in range(DIM):
-            jac[r, m] = (fp[r] - fm[r]) * inv
-
-
 @kernel_inline
 def _vector_field(tau, y, e, p, s, dy):
     """rhs on branch s, or the sliding field where a branch sign is 0."""
@@ -286,12 +267,10 @@ def _field(tau, y, V, e, p, s, g, plain, dy, dV, jac, k):
     else:
         rhs(y, e, p, s, dy)
     if k > 0:
-        if slide >= 0:
-            _sliding_jacobian(tau, y, e, p, s, slide, jac)
-        elif HAS_JACOBIAN:
+        if HAS_JACOBIAN and slide < 0:
             jacobian(y, e, p, s, jac)
         else:
-            _fd_jacobian(y, e, p, s, jac)
+            _fd_jacobian(tau, y, e, p, s, jac)
         for j in range(k):
             for i in range(DIM):
                 acc = 0.0
@@ -329,6 +308,54 @@ def _rk4(tau, y, V, h, e1, e2, e3, p, s, g, plain, yout, Vout, wy, wV, ytmp, Vtm
             Vout[i, j] = V[i, j] + h6 * (
                 wV[0, i, j] + 2.0 * (wV[1, i, j] + wV[2, i, j]) + wV[3, i, j]
             )
+
+
+@kernel_inline
+def _illinois(a, fa, b, fb, c, fc, side, towards_b):
+    """One Illinois step of regula falsi: the new point (c, fc) replaces b (``towards_b``, it
+    has b's sign) or a, and the end kept twice in a row has its value halved."""
+    if towards_b:
+        b = c
+        fb = fc
+        if side == -1:
+            fa *= 0.5
+        side = -1
+    else:
+        a = c
+        fa = fc
+        if side == 1:
+            fb *= 0.5
+        side = 1
+    return a, fa, b, fb, side
+
+
+@kernel_inline
+def _trial(t_start, y, V, c, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k):
+    """An RK4 sub-step of size c from (y, V) at t_start into (ynew, Vnew), k tangent vectors:
+    the excitation at its middle and end into ew[1], ew[2] (ew[0] holds the start's)."""
+    excitation(t_start + 0.5 * c, p, ew[1])
+    excitation(t_start + c, p, ew[2])
+    _rk4(
+        t_start,
+        y,
+        V,
+        c,
+        ew[0],
+        ew[1],
+        ew[2],
+        p,
+        s,
+        g,
+        False,
+        ynew,
+        Vnew,
+        wy,
+        wV,
+        ytmp,
+        Vtmp,
+        jac,
+        k,
+    )
 
 
 @kernel_function
@@ -522,29 +549,7 @@ def _substeps(
         rem = h - off
         t_start = tau0 + off
         excitation(t_start, p, ew[0])
-        excitation(t_start + 0.5 * rem, p, ew[1])
-        excitation(t_start + rem, p, ew[2])
-        _rk4(
-            t_start,
-            y,
-            V,
-            rem,
-            ew[0],
-            ew[1],
-            ew[2],
-            p,
-            s,
-            g,
-            False,
-            ynew,
-            Vnew,
-            wy,
-            wV,
-            ytmp,
-            Vtmp,
-            jac,
-            k,
-        )
+        _trial(t_start, y, V, rem, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k)
         switching(t_start + rem, ynew, p, ge)
         slide = _sliding_surface(s)
         leave = 0  # sliding: -1 / +1 the side the motion leaves into within this sub-step
@@ -586,45 +591,14 @@ def _substeps(
                 c = (fa * b - fb * a) / (fa - fb)
                 if not (c > a and c < b):
                     c = 0.5 * (a + b)
-                excitation(t_start + 0.5 * c, p, ew[1])
-                excitation(t_start + c, p, ew[2])
-                _rk4(
-                    t_start,
-                    y,
-                    V,
-                    c,
-                    ew[0],
-                    ew[1],
-                    ew[2],
-                    p,
-                    s,
-                    g,
-                    False,
-                    ynew,
-                    Vnew,
-                    wy,
-                    wV,
-                    ytmp,
-                    Vtmp,
-                    jac,
-                    0,
-                )
+                _trial(t_start, y, V, c, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, 0)
                 switching(t_start + c, ynew, p, ge)
                 fc = ge[i]
                 if abs(fc) <= gtol or b - a <= 1e-15 * h:
                     break
-                if (fc >= 0.0) == (fb >= 0.0):
-                    b = c
-                    fb = fc
-                    if side == -1:
-                        fa *= 0.5
-                    side = -1
-                else:
-                    a = c
-                    fa = fc
-                    if side == 1:
-                        fb *= 0.5
-                    side = 1
+                a, fa, b, fb, side = _illinois(
+                    a, fa, b, fb, c, fc, side, (fc >= 0.0) == (fb >= 0.0)
+                )
             if c < theta_min or i_min < 0:
                 theta_min = c
                 i_min = i
@@ -644,74 +618,19 @@ def _substeps(
                 c = (fa * b - fb * a) / (fa - fb)
                 if not (c > a and c < b):
                     c = 0.5 * (a + b)
-                excitation(t_start + 0.5 * c, p, ew[1])
-                excitation(t_start + c, p, ew[2])
-                _rk4(
-                    t_start,
-                    y,
-                    V,
-                    c,
-                    ew[0],
-                    ew[1],
-                    ew[2],
-                    p,
-                    s,
-                    g,
-                    False,
-                    ynew,
-                    Vnew,
-                    wy,
-                    wV,
-                    ytmp,
-                    Vtmp,
-                    jac,
-                    0,
-                )
+                _trial(t_start, y, V, c, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, 0)
                 hm, hp = _side_rates(t_start + c, ynew, ew[2], p, s, slide, ytmp, wy[3])
                 fc = hm if leave < 0 else -hp
                 if abs(fc) <= gtol or b - a <= 1e-15 * h:
                     break
-                if fc <= 0.0:
-                    b = c
-                    fb = fc
-                    if side == -1:
-                        fa *= 0.5
-                    side = -1
-                else:
-                    a = c
-                    fa = fc
-                    if side == 1:
-                        fb *= 0.5
-                    side = 1
+                a, fa, b, fb, side = _illinois(a, fa, b, fb, c, fc, side, fc <= 0.0)
             if c < theta_min or i_min < 0:
                 theta_min = c
                 i_min = slide
                 exiting = True
         # Land on the earliest surface with the tangent vectors, then apply the event.
         t_event = t_start + theta_min
-        excitation(t_start + 0.5 * theta_min, p, ew[1])
-        excitation(t_event, p, ew[2])
-        _rk4(
-            t_start,
-            y,
-            V,
-            theta_min,
-            ew[0],
-            ew[1],
-            ew[2],
-            p,
-            s,
-            g,
-            False,
-            ynew,
-            Vnew,
-            wy,
-            wV,
-            ytmp,
-            Vtmp,
-            jac,
-            k,
-        )
+        _trial(t_start, y, V, theta_min, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k)
         for i in range(DIM):
             y[i] = ynew[i]
             for j in range(k):
