@@ -11,11 +11,12 @@ velocity (docs/models.md), with ∂g/∂τ = −nωV cos(nωτ) from the moving 
 Where both sides' accelerations point into g = 0 the mass sticks to the belt (Filippov
 sliding): the engine then follows the sliding field on the surface until the other forces
 exceed the friction force (without the belt vibration, V = 0, that is stick-slip; the tests
-check it). The belt vibration keeps every reversal transversal: while |x'| < 0.9 V the reversals happen where
-|cos nωτ| > 0.43, so |∂g/∂τ| > 0.43 nωV, far above the other accelerations plus μ (for the
-example's values 12.9 against at most about 3). The fast belt acts on the slow motion like an
-extra damping 2μ/(πV) x' (averaging), so the slow motion is that of a damped double-well
-Duffing oscillator (α = −1, β = 1), periodic or chaotic by the forcing F.
+check it). The belt vibration keeps every reversal transversal: while |x'| < 0.9 V the
+reversals happen where |cos nωτ| > 0.43, so |∂g/∂τ| > 0.43 nωV, far above the other
+accelerations plus μ (for the example's values 12.9 against at most about 3). The fast belt
+acts on the slow motion like an extra damping 2μ/(πV) x' (averaging), so the slow motion is
+that of a damped double-well Duffing oscillator (α = −1, β = 1), periodic or chaotic by the
+forcing F.
 """
 
 import math

@@ -238,9 +238,6 @@ def find_events(study: Study, lines: list[LinePlan], writer, pool, progress=None
         for line in lines
         if line.rows is None
     }
-    _, unit = parameter_labels(model_of(study), study.sweep.parameter)
+    _, unit = parameter_labels(get_model(study.model.name), study.sweep.parameter)
     return EventTable(events, study.sweep.parameter, unit, tolerance, cfg.jump_fraction)
 
-
-def model_of(study: Study):
-    return get_model(study.model.name)
