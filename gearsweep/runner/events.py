@@ -240,4 +240,3 @@ def find_events(study: Study, lines: list[LinePlan], writer, pool, progress=None
     }
     _, unit = parameter_labels(get_model(study.model.name), study.sweep.parameter)
     return EventTable(events, study.sweep.parameter, unit, tolerance, cfg.jump_fraction)
-
