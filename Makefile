@@ -37,6 +37,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_stochastic.py
 	$(PY) benchmarks/bench_size.py
 	$(PY) benchmarks/bench_models.py
+	$(PY) benchmarks/bench_steps.py
 
 lint: $(STAMP_DEV)
 	$(VENV)/bin/ruff check gearsweep tests benchmarks
@@ -48,7 +49,8 @@ lint: $(STAMP_DEV)
 REPRO := results/reproduce
 SEED_STUDIES := sbg_backlash sbg_backlash_d3_1 sbg_misalignment spur_3dof_frequency \
 	spur_3dof_backlash sbg_8dof_backlash checks/sbg_8dof_rigid checks/sbg_8dof_rigid_reduced \
-	straight_bevel_frequency straight_bevel_frequency_derived straight_bevel_damping
+	straight_bevel_frequency straight_bevel_frequency_derived straight_bevel_damping \
+	sbg_bearings_force sbg_bearings_experiment
 
 reproduce: $(STAMP)
 	@mkdir -p $(REPRO)

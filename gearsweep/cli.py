@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 import click
+import yaml
 
 EXIT_FAILED_POINTS = 1
 EXIT_BAD_INPUT = 2
@@ -486,6 +487,7 @@ def _model_lines(m) -> list[str]:
 
 
 TABLE_NAMES = (
+    "comparison",
     "stochastic",
     "critical_variance",
     "critical_values",
@@ -512,14 +514,18 @@ TABLE_NAMES = (
     help="Comma-separated values (one table: choose it with --which).",
 )
 def table(store, which, as_csv) -> None:
-    """The study's result tables: per mean, the chaotic index vs variance (seed 000 §3), the
+    """The study's result tables: the comparison with measured values (with `comparison:`);
+    per mean, the chaotic index vs variance (seed 000 §3), the
     critical variances and values; the intervals of motion along each sweep line (per case),
     the agreement of the two chaos indicators (with the 0–1 test), the bifurcation events
     (with analysis.events), and per row of a map."""
     from gearsweep.tables import format_table, store_tables
 
     with _open(store) as reader:
-        tables = store_tables(reader.lines(), reader.stochastic(), reader.maps(), reader.events())
+        comparison = yaml.safe_load(reader.header().config_yaml).get("comparison")
+        tables = store_tables(
+            reader.lines(), reader.stochastic(), reader.maps(), reader.events(), comparison
+        )
     if which:
         tables = [t for t in tables if t.name in which]
     if not tables:
@@ -564,6 +570,209 @@ def recommend(store, sigma, max_chaotic, as_csv) -> None:
         except ValueError as exc:
             _fail(str(exc))
     click.echo(format_tables(tables, as_csv), nl=False)
+
+
+# ------------------------------------------------------------------------------ stiffness
+
+# GearPairGeometry field -> (command-line option, model.physical key)
+_STIFFNESS_INPUTS = {
+    "teeth": ("--teeth", "teeth_pinion, teeth_gear"),
+    "module": ("--module", "module"),
+    "face_width": ("--face-width", "face_width"),
+    "pressure_angle_deg": ("--pressure-angle", "pressure_angle_deg"),
+    "spiral_angle_deg": ("--spiral-angle", "spiral_angle_deg"),
+    "shaft_angle_deg": ("--shaft-angle", "shaft_angle_deg"),
+    "youngs": ("--youngs", "youngs_modulus"),
+    "poisson": ("--poisson", "poisson_ratio"),
+    "kind": ("--kind", None),
+    "slices": ("--slices", None),
+    "positions": ("--positions", None),
+}
+
+
+def _study_geometry(study: str) -> dict:
+    """The geometry fields given in a study file's ``model.physical`` section."""
+    from gearsweep.config import ConfigError
+    from gearsweep.config._yaml import _parse_yaml, _read_text
+
+    try:
+        data = _parse_yaml(_read_text(study, study), study)
+    except ConfigError as exc:
+        _fail(str(exc))
+    physical = data.get("model", {}).get("physical") if isinstance(data, dict) else None
+    if not isinstance(physical, dict) or not physical:
+        _fail(f"{study}: no `model.physical` section with the gear geometry (teeth_pinion, ...)")
+    given = {}
+    teeth = [physical.get("teeth_pinion"), physical.get("teeth_gear")]
+    if any(t is not None for t in teeth):
+        given["teeth"] = teeth
+    for name, (_, key) in _STIFFNESS_INPUTS.items():
+        if key and name != "teeth" and physical.get(key) is not None:
+            given[name] = physical[key]
+    for name, value in given.items():
+        values = value if name == "teeth" else [value]
+        for v in values:
+            try:
+                float(v)
+            except (TypeError, ValueError):
+                key = _STIFFNESS_INPUTS[name][1]
+                _fail(f"{study}: `model.physical.{key}` = {v!r}: must be a number")
+    return given
+
+
+@main.command()
+@click.argument("study", required=False, type=click.Path())
+@click.option(
+    "--teeth", nargs=2, type=int, default=None, help="Tooth numbers z1 z2 (pinion, gear)."
+)
+@click.option("--module", "module_", type=float, help="Module [m] (bevel: outer transverse m_e).")
+@click.option("--face-width", type=float, help="Face width b [m].")
+@click.option("--pressure-angle", type=float, help="Normal pressure angle [deg] (default 20).")
+@click.option("--spiral-angle", type=float, help="Mean spiral angle [deg] (bevel; default 0).")
+@click.option("--shaft-angle", type=float, help="Shaft angle [deg] (bevel; default 90).")
+@click.option(
+    "--kind",
+    type=click.Choice(["spur", "bevel"]),
+    default=None,
+    help="Gear pair kind; default: bevel with a study file or when --spiral-angle or "
+    "--shaft-angle is given, spur otherwise.",
+)
+@click.option("--youngs", type=float, help="Young's modulus E [Pa] (default 206e9).")
+@click.option("--poisson", type=float, help="Poisson ratio ν (default 0.3).")
+@click.option("--slices", type=int, default=None, help="Slices along the face (bevel; 20).")
+@click.option("--positions", type=int, default=None, help="Phases per mesh period (200).")
+@click.option(
+    "--out",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="CSV of K over one mesh period: `phase,stiffness`, the table a model's "
+    "`stiffness_table: {file: ...}` reads.",
+)
+@click.option(
+    "--normalise/--absolute",
+    default=True,
+    show_default=True,
+    help="--out values K / K_mean (what the models' stiffness tables hold) or K in N/m.",
+)
+@click.option(
+    "--plot", "plot_file", type=click.Path(dir_okay=False), help="Figure of K over 2 periods."
+)
+def stiffness(
+    study,
+    teeth,
+    module_,
+    face_width,
+    pressure_angle,
+    spiral_angle,
+    shaft_angle,
+    kind,
+    youngs,
+    poisson,
+    slices,
+    positions,
+    out,
+    normalise,
+    plot_file,
+) -> None:
+    """Time-varying mesh stiffness of a spur or (spiral) bevel pair by the potential-energy
+    method (bevel: slices of the virtual gears), with ISO 6336-1 method B for comparison.
+    Geometry from the options (SI units, degrees) or from STUDY's `model.physical`
+    (options override). Prints `name: value unit` lines (docs/models/mesh_stiffness.md)."""
+    from gearsweep.mesh import GearPairGeometry, GeometryError, iso_stiffness, mesh_stiffness
+
+    values = _study_geometry(study) if study else {}
+    source = dict.fromkeys(values, "file")
+    options = {
+        "teeth": list(teeth) if teeth else None,
+        "module": module_,
+        "face_width": face_width,
+        "pressure_angle_deg": pressure_angle,
+        "spiral_angle_deg": spiral_angle,
+        "shaft_angle_deg": shaft_angle,
+        "youngs": youngs,
+        "poisson": poisson,
+        "kind": kind,
+        "slices": slices,
+        "positions": positions,
+    }
+    for name, value in options.items():
+        if value is not None:
+            values[name] = value
+            source[name] = "option"
+
+    def where(name: str) -> str:
+        option, key = _STIFFNESS_INPUTS[name]
+        if source.get(name) == "file" and key:
+            return f"{study}: `model.physical.{key}`"
+        return option if not study or not key else f"{option} (or `model.physical.{key}`)"
+
+    for name in ("teeth", "module", "face_width"):
+        if values.get(name) is None:
+            _fail(f"{where(name)} is required: the gear geometry is incomplete")
+    teeth_values = values.pop("teeth")
+    if any(t is None for t in teeth_values):
+        _fail(f"{where('teeth')}: both teeth_pinion and teeth_gear are needed")
+    if "kind" not in values:
+        angled = "spiral_angle_deg" in values or "shaft_angle_deg" in values
+        values["kind"] = "bevel" if study or angled else "spur"
+    n_positions = int(values.pop("positions", 200))
+    if n_positions < 2:
+        _fail(f"--positions must be at least 2, got {n_positions}")
+    numbers = {k: (v if k in ("kind", "slices") else float(v)) for k, v in values.items()}
+    try:
+        geometry = GearPairGeometry(teeth=tuple(float(t) for t in teeth_values), **numbers)
+    except GeometryError as exc:
+        _fail(f"{where(exc.field)}: {exc.reason}")
+    result = mesh_stiffness(geometry, n_positions)
+    z_iso = result.virtual_teeth
+    iso = iso_stiffness(
+        z_iso,
+        geometry.face_width,
+        result.transverse_contact_ratio,
+        geometry.pressure_angle_deg,
+        abs(geometry.spiral_angle_deg),
+        geometry.youngs,
+    )
+    lines = [
+        f"kind: {geometry.kind}",
+        f"teeth: {geometry.teeth[0]} {geometry.teeth[1]}",
+        f"virtual_teeth: {z_iso[0]:.6g} {z_iso[1]:.6g}",
+        f"contact_ratio: {result.contact_ratio:.6f}",
+        f"transverse_contact_ratio: {result.transverse_contact_ratio:.6f}",
+        f"face_contact_ratio: {result.face_contact_ratio:.6f}",
+        f"mean_stiffness: {result.mean:.6e} N/m",
+        f"min_stiffness: {result.min:.6e} N/m",
+        f"max_stiffness: {result.max:.6e} N/m",
+        f"relative_peak_to_peak: {result.relative_peak_to_peak:.6f}",
+        f"single_pair_max_stiffness: {result.pair_stiffness.max():.6e} N/m",
+        f"iso_single_stiffness: {iso.single:.6e} N/m",
+        f"iso_mesh_stiffness: {iso.mesh:.6e} N/m",
+    ]
+    if out:
+        table = result.table(normalise)
+        unit = "K / K_mean" if normalise else "K [N/m]"
+        header = [
+            f"# gearsweep stiffness: {geometry}",
+            f"# potential-energy mesh stiffness over one mesh period, {unit}",
+            f"# mean {result.mean:.6e} N/m, min {result.min:.6e} N/m, max {result.max:.6e} N/m, "
+            f"contact ratio {result.contact_ratio:.6f}",
+            "phase,stiffness",
+        ]
+        rows = [f"{p:.8f},{v:.10g}" for p, v in table]
+        try:
+            Path(out).write_text("\n".join(header + rows) + "\n")
+        except OSError as exc:
+            _fail(f"--out {out}: cannot write ({exc.strerror or exc})")
+        lines.append(f"table: {out}")
+    if plot_file:
+        from gearsweep.mesh.plot import plot_mesh_stiffness
+
+        try:
+            plot_mesh_stiffness(result, plot_file)
+        except (OSError, ValueError) as exc:
+            _fail(f"--plot {plot_file}: cannot write the figure ({exc})")
+        lines.append(f"plot: {plot_file}")
+    click.echo("\n".join(lines))
 
 
 if __name__ == "__main__":  # pragma: no cover

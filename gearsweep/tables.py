@@ -291,14 +291,59 @@ def event_table(events: EventTable) -> Table:
     return Table("events", title, header, rows)
 
 
+def _relative(value: float, measured: float) -> str:
+    if not np.isfinite(value) or measured == 0.0:
+        return "-"
+    return f"{100.0 * (value - measured) / measured:+.1f} %"
+
+
+def comparison_table(lines: list[LineData], comparison: dict) -> Table:
+    """The study's RMS (and mean |·|) of ``comparison["observable"]`` per row beside the
+    measured and the reference model's values, with the relative errors (value − measured) /
+    measured. ``comparison`` is the resolved ``comparison:`` section as YAML data."""
+    obs = comparison["observable"]
+    abs_obs = comparison.get("mean_abs_observable")
+    ref_label = comparison.get("reference_label", "reference model")
+    header = ["case", "value", "measured", ref_label, "error", "RMS", "error"]
+    if abs_obs:
+        header += ["mean |·|", "error"]
+    rows = []
+    for row in comparison["rows"]:
+        line = next(
+            (ln for ln in lines if ln.case == row["case"] and ln.direction != "backward"), None
+        )
+        measured = float(row["measured"])
+        ref = row.get("reference_model")
+        ref_text = (
+            [num(ref, ".4g"), _relative(float(ref), measured)] if ref is not None else ["-", "-"]
+        )
+        if line is None:
+            rows.append([row["case"], "-", num(measured, ".4g"), *ref_text, "not run", "-"])
+            continue
+        at = row.get("at")
+        k = 0 if at is None else int(np.argmin(np.abs(line.values - float(at))))
+        done = bool(line.done[k])
+        rms = float(line.rms[k, line.observable.index(obs)]) if done else float("nan")
+        cells = [row["case"], num(float(line.values[k]), ".4g"), num(measured, ".4g"), *ref_text]
+        cells += [num(rms, ".4g") if done else "pending", _relative(rms, measured)]
+        if abs_obs:
+            mean_abs = float(line.rms[k, line.observable.index(abs_obs)]) ** 2 if done else np.nan
+            cells += [num(mean_abs, ".4g") if done else "pending", _relative(mean_abs, measured)]
+        rows.append(cells)
+    return Table("comparison", comparison.get("title", "Comparison"), header, rows)
+
+
 def store_tables(
     lines: list[LineData],
     sto: StochasticRecord | None,
     maps: list[MapData] | None = None,
     events: EventTable | None = None,
+    comparison: dict | None = None,
 ) -> list[Table]:
     """Every table that fits a store, in display order."""
     tables = []
+    if comparison is not None and lines:
+        tables.append(comparison_table(lines, comparison))
     if sto is not None:
         tables += [stochastic_table(sto), critical_variance_table(sto), critical_values_table(sto)]
     if lines:

@@ -123,7 +123,12 @@ class Physical(Check):
         filled = {p.name: p.default for p in model.physical.parameters}
         for name, item in given.items():
             filled[name] = check_param(ctx, model.physical.parameter(name), item, path + (name,))
-        return Params({k: (None if v is None else float(v)) for k, v in filled.items()})
+        return Params(
+            {
+                k: (v if v is None or isinstance(v, str) else float(v))
+                for k, v in filled.items()
+            }
+        )
 
     def describe(self) -> str:
         return "mapping of the model's physical inputs (tables below), or `null` for none"

@@ -23,6 +23,7 @@ from gearsweep.config._schema import REQUIRED, Section, key, key_specs, resolve_
 from gearsweep.config._schema import to_plain as _to_plain
 from gearsweep.config._yaml import _parse_yaml, _read_text, dump_yaml
 from gearsweep.config.analysis import Analysis
+from gearsweep.config.comparison import Comparison
 from gearsweep.config.model import ModelSection, _registered
 from gearsweep.config.overrides import apply_override
 from gearsweep.config.params import Params
@@ -96,6 +97,11 @@ class Study:
         "single parameter sets run with full time histories; `null`: none",
     )
     run: Run = key(None, Section(Run), "parallel execution (does not change results)")
+    comparison: Comparison | None = key(
+        None,
+        Optional(Section(Comparison)),
+        "measured values to set beside the study's RMS, per case (`gearsweep table`); `null`: none",
+    )
     source: str = field(default="<study>", compare=False)
 
     def cross_check(self, ctx: Ctx, path: KeyPath) -> None:
@@ -103,6 +109,35 @@ class Study:
         the study must hold has to fit in memory."""
         check_fits(self, ctx)
         self._check_step_sizes(ctx)
+        self._check_comparison(ctx)
+
+    def _check_comparison(self, ctx: Ctx) -> None:
+        """Every compared case is a case of the sweep (``""`` without cases)."""
+        if self.comparison is None:
+            return
+        if self.sweep is None:
+            raise ctx.error(
+                ("comparison",), "compares sweep lines: the study needs a `sweep`", None
+            )
+        sampled = self.analysis.poincare.observables
+        for name in ("observable", "mean_abs_observable"):
+            value = getattr(self.comparison, name)
+            if value is not None and value not in sampled:
+                raise ctx.error(
+                    ("comparison", name),
+                    "has no RMS in the store: add it to analysis.poincare.observables (the "
+                    f"observables sampled and RMS-averaged: {', '.join(sampled)})",
+                    value,
+                )
+        names = [c.name for c in self.sweep.cases] if self.sweep.cases else [""]
+        for i, row in enumerate(self.comparison.rows):
+            if row.case not in names:
+                valid = ", ".join(repr(n) for n in names)
+                raise ctx.error(
+                    ("comparison", "rows", i, "case"),
+                    f"is not a case of sweep.cases; valid: {valid}",
+                    row.case,
+                )
 
     def _check_step_sizes(self, ctx: Ctx) -> None:
         """Refuse a fixed ``steps_per_period`` with h·ω_max > 2.5 anywhere in the study."""

@@ -17,6 +17,7 @@ _MODULES = {
     "sbg_torsional": "gearsweep.models.sbg_torsional",
     "spur_3dof": "gearsweep.models.spur_3dof",
     "straight_bevel_7dof": "gearsweep.models.straight_bevel_7dof",
+    "sbg_bearings": "gearsweep.models.sbg_bearings",
 }
 #: canonical plug-in name -> its Model (loaded once per process)
 _PLUGINS: dict[str, Model] = {}
