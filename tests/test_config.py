@@ -114,7 +114,17 @@ def error_of(tmp_path: Path, text: str, overrides: tuple[str, ...] = ()) -> str:
 # --------------------------------------------------------------------------------------------
 # Valid studies
 
-TOP_KEYS = ["study", "model", "solver", "analysis", "sweep", "stochastic", "points", "run", "comparison"]
+TOP_KEYS = [
+    "study",
+    "model",
+    "solver",
+    "analysis",
+    "sweep",
+    "stochastic",
+    "points",
+    "run",
+    "comparison",
+]
 
 # Every key given, none at its default: the dump must carry all of them back.
 FULL = """\
