@@ -124,10 +124,7 @@ class Physical(Check):
         for name, item in given.items():
             filled[name] = check_param(ctx, model.physical.parameter(name), item, path + (name,))
         return Params(
-            {
-                k: (v if v is None or isinstance(v, str) else float(v))
-                for k, v in filled.items()
-            }
+            {k: (v if v is None or isinstance(v, str) else float(v)) for k, v in filled.items()}
         )
 
     def describe(self) -> str:
