@@ -34,6 +34,7 @@ VARIANTS = [
         "straight_bevel_7dof",
         {"friction": "sliding_velocity", "coefficients": "seed_literal", "omega": 0.3},
     ),
+    ("  ω 1, f1m 0.02", "sbg_bearings", {"omega": 1.0, "force": 0.02}),
 ]
 
 
@@ -119,6 +120,11 @@ def main(argv: list[str] | None = None) -> int:
         "  (straight_bevel_7dof: the default row is friction: kinematic; `sliding, lit.` is "
         "sliding_velocity with the seed's coefficients at ω = 0.3, where the mesh sticks "
         "(Filippov sliding) over ~29 % of the time, at 256 steps per period)"
+    )
+    print(
+        "  (sbg_bearings: the default row is Table 1's pair at 3000 rpm, ω = 0.092, periodic; "
+        "`ω 1, f1m 0.02` the chaotic point of the force study, with impacts; 4 × 14 balls, "
+        "the Hertz contacts not located)"
     )
     return 0
 

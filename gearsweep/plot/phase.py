@@ -1,6 +1,7 @@
 """``phase``: one figure per kept time history (``/points/<i>``): phase portrait + time series.
 
-Left panel: state[:, 0] vs state[:, 1] over the last :data:`PHASE_PERIODS` forcing periods
+Left panel: state[:, 0] vs state[:, 1] (for models with more than two states, the first two
+observables: the mesh displacement and velocity) over the last :data:`PHASE_PERIODS` forcing periods
 (a thin line), with the stroboscopic points (the state at every integer multiple of the forcing
 period T over the whole kept history) on top. Right panel: state[:, 0] vs time over the last
 :data:`SERIES_PERIODS` periods, the stroboscopic instants marked. T is the point's stored
@@ -185,14 +186,23 @@ def _tail(t: np.ndarray, periods: float, period: float | None, fallback: int) ->
 
 def _phase_coordinates(point: KeptPoint):
     """(t (T,), xy (T, 2), labels): the finite samples of the history, the two plotted
-    coordinates (the state's first two, or a lone state and its numerical derivative) and
-    their axis labels."""
+    coordinates and their axis labels: for a model with more than two states, its first two
+    observables (every built-in gear model's mesh displacement and velocity: x1 vs y1 of a
+    multi-DOF model says little); else the state's first two, or a lone state and its
+    numerical derivative."""
     t, y = point.history()
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float).reshape(len(t), max(len(point.component), 1))
+    obs = np.asarray(point.observables, dtype=float)
+    if len(point.component) > 2 and obs.ndim == 2 and obs.shape[1] >= 2 and len(obs) == len(t):
+        y = obs[:, :2]
+        units = list(point.observable_units) + ["-", "-"]
+        symbols = list(point.observable_symbols) or list(point.observable)
+        labels = [with_units(symbols[k], units[k]) for k in range(2)]
+    else:
+        labels = state_labels(point) or ["y0"]
     finite = np.isfinite(t) & np.all(np.isfinite(y), axis=1)
     t, y = t[finite], y[finite]
-    labels = state_labels(point) or ["y0"]
     if y.shape[1] >= 2:
         return t, y[:, :2], labels[:2]
     x0 = y[:, 0] if y.size else np.empty(0)

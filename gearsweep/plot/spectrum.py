@@ -160,12 +160,26 @@ def _overlaps(box, boxes, pad: float = 1.0) -> bool:
 # ------------------------------------------------------------------------------ figure
 
 
-def _top_labels(ax, marks: list[tuple[float, str]]) -> None:
-    """The harmonic labels on a secondary top axis (every k-th when there are many)."""
+def _top_labels(ax, marks: list[tuple[float, str]], primary: str = "") -> None:
+    """The harmonic labels on a secondary top axis: at most :data:`MAX_HARMONIC_LABELS`,
+    spaced at least 1/MAX_HARMONIC_LABELS of the range apart; the harmonics of the ``primary``
+    excitation (the mesh) first, then the other excitations', the combination tones where
+    there is room (several excitation frequencies give many)."""
     if not marks:
         return
-    step = max(1, math.ceil(len(marks) / MAX_HARMONIC_LABELS))
-    shown = [m for k, m in enumerate(marks) if (k + 1) % step == 0 or step == 1]
+    span = max(o for o, _ in marks)
+    gap = span / MAX_HARMONIC_LABELS
+    def rank(mark):
+        order, label = mark
+        combination = "+" in label or "−" in label
+        return (combination, not (primary and label.endswith(primary)), order)
+
+    ranked = sorted(marks, key=rank)
+    shown: list[tuple[float, str]] = []
+    for order, label in ranked:
+        if len(shown) < MAX_HARMONIC_LABELS and all(abs(order - o) >= gap for o, _ in shown):
+            shown.append((order, label))
+    shown.sort()
     top = ax.secondary_xaxis("top")
     top.set_xticks([o for o, _ in shown], [lab for _, lab in shown])
     top.xaxis.set_minor_locator(NullLocator())
@@ -360,7 +374,8 @@ def figure(point: KeptPoint, study: str, params_text: list[str]) -> Figure:
                 names.append(_panel(ax, point, i, marks))
                 if ax is not axes[-1]:
                     ax.tick_params(labelbottom=False)
-            _top_labels(axes[0], marks)
+            primary = point.excitation_orders[0][0] if point.excitation_orders else MESH
+            _top_labels(axes[0], marks, str(primary))
         axes[-1].set_xlabel(frequency_label(point.excitation_orders))
         fig.suptitle(title(point, study, params_text), fontsize="medium")
         if point.has_spectra and f.size >= 2:
