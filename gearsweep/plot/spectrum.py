@@ -169,6 +169,7 @@ def _top_labels(ax, marks: list[tuple[float, str]], primary: str = "") -> None:
         return
     span = max(o for o, _ in marks)
     gap = span / MAX_HARMONIC_LABELS
+
     def rank(mark):
         order, label = mark
         combination = "+" in label or "−" in label
