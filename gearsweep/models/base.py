@@ -204,6 +204,33 @@ def table_harmonics(samples: Any, n_harmonics: int) -> tuple[float, list[list[fl
     return float(coef[0]), harmonics
 
 
+def physical_input(
+    name: str,
+    meaning: str,
+    unit: str,
+    default: Any,
+    source: str,
+    positive: bool | None = True,
+    nullable: bool = False,
+    maximum: float | None = None,
+    **kw: Any,
+) -> Parameter:
+    """A :class:`Parameter` of a physical-input table: ``positive`` True (> 0), False (>= 0)
+    or None (unbounded below)."""
+    return Parameter(
+        name,
+        meaning,
+        unit,
+        default,
+        source,
+        minimum=0.0 if positive is not None else None,
+        exclusive_minimum=bool(positive),
+        nullable=nullable,
+        maximum=maximum,
+        **kw,
+    )
+
+
 @dataclass(frozen=True)
 class PhysicalInputs:
     """Inputs in physical units that a model converts to its dimensionless parameters.

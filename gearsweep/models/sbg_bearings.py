@@ -43,7 +43,15 @@ import numpy as np
 
 from gearsweep.bearings.kernel import hertz_bearing_force
 from gearsweep.jit import kernel_function, kernel_inline, stack_array_1d
-from gearsweep.models.base import CHOICE, HARMONICS, TABLE, Model, Parameter, PhysicalInputs
+from gearsweep.models.base import (
+    CHOICE,
+    HARMONICS,
+    TABLE,
+    Model,
+    Parameter,
+    PhysicalInputs,
+    physical_input,
+)
 from gearsweep.models.base import table_harmonics as fit_table
 from gearsweep.models.terms import dead_zone
 
@@ -762,17 +770,8 @@ _T1 = f"{SEED}, Table 1"
 
 
 def _phys(name, meaning, unit, source=DOC, positive=True, nullable=False, maximum=None, **kw):
-    return Parameter(
-        name,
-        meaning,
-        unit,
-        _PHYS_DEFAULTS[name],
-        source,
-        minimum=0.0 if positive is not None else None,
-        exclusive_minimum=bool(positive),
-        nullable=nullable,
-        maximum=maximum,
-        **kw,
+    return physical_input(
+        name, meaning, unit, _PHYS_DEFAULTS[name], source, positive, nullable, maximum, **kw
     )
 
 

@@ -46,7 +46,7 @@ import math
 import numpy as np
 
 from gearsweep.jit import kernel_inline
-from gearsweep.models.base import CHOICE, Model, Parameter, PhysicalInputs
+from gearsweep.models.base import CHOICE, Model, Parameter, PhysicalInputs, physical_input
 from gearsweep.models.terms import dead_zone
 
 SEED = "seed 001 (straight bevel gear with tooth-surface friction)"
@@ -564,17 +564,9 @@ _PHYS_DOC = (
 )
 
 
-def _phys(name, meaning, unit, source=DOC, positive=True, nullable=False, maximum=None):
-    return Parameter(
-        name,
-        meaning,
-        unit,
-        _PHYS_DEFAULTS[name],
-        source,
-        minimum=0.0 if positive is not None else None,
-        exclusive_minimum=bool(positive),
-        nullable=nullable,
-        maximum=maximum,
+def _phys(name, meaning, unit, source=DOC, positive=True, nullable=False, maximum=None, **kw):
+    return physical_input(
+        name, meaning, unit, _PHYS_DEFAULTS[name], source, positive, nullable, maximum, **kw
     )
 
 
