@@ -268,7 +268,8 @@ def _ring_response(y0, dt, n_steps, n_skip, every, mass, damp, load, omega_c, nb
             th = omega_c * (t + h)
             hertz_bearing_force(
                 tmp[0], tmp[1], 0.0, tmp[2], tmp[3], 0.0, math.cos(th), math.sin(th),
-                nb, kb, gap, 1.0, 0.0, 1.0, out,
+                nb, math.cos(2 * math.pi / nb), math.sin(2 * math.pi / nb), kb, gap, 1.0, 0.0,
+                1.0, out,
             )  # fmt: skip
             k[stage, 0] = tmp[2]
             k[stage, 1] = tmp[3]
@@ -281,7 +282,8 @@ def _ring_response(y0, dt, n_steps, n_skip, every, mass, damp, load, omega_c, nb
             th = omega_c * t
             hertz_bearing_force(
                 y[0], y[1], 0.0, 0.0, 0.0, 0.0, math.cos(th), math.sin(th),
-                nb, kb, gap, 1.0, 0.0, 1.0, out,
+                nb, math.cos(2 * math.pi / nb), math.sin(2 * math.pi / nb), kb, gap, 1.0, 0.0,
+                1.0, out,
             )  # fmt: skip
             rec[j, 0], rec[j, 1], rec[j, 2], rec[j, 3] = y[0], y[1], out[0], out[1]
             j += 1
@@ -329,6 +331,7 @@ def _kernel(b, x, theta1, axial_sign=1.0):
     a = b.contact_angle
     hertz_bearing_force(
         x[0], x[1], x[2], 0.0, 0.0, 0.0, math.cos(theta1), math.sin(theta1), b.n_balls,
+        math.cos(2 * math.pi / b.n_balls), math.sin(2 * math.pi / b.n_balls),
         b.stiffness, b.radial_clearance, math.cos(a), math.sin(a), axial_sign, out,
     )  # fmt: skip
     return out

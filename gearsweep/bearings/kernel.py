@@ -24,6 +24,8 @@ def hertz_bearing_force(
     cos0,
     sin0,
     n_balls,
+    cos_step,
+    sin_step,
     kb,
     clearance,
     cos_alpha,
@@ -39,7 +41,8 @@ def hertz_bearing_force(
 
         F = −Σ Q_i n_i,   dF/dx = −Σ (3/2) K_b δ_i^{1/2} H(δ_i) n_i n_iᵀ.
 
-    The angles advance by the angle-addition recurrence (cos, sin of 2π/N_b once per call).
+    The angles advance by the angle-addition recurrence from cos, sin of 2π/N_b, which the
+    caller passes (computed once, not per call).
 
     Parameters
     ----------
@@ -51,6 +54,8 @@ def hertz_bearing_force(
         cos θ_1, sin θ_1 of the first ball (θ_1 = phase + ω_c t).
     n_balls : int
         N_b.
+    cos_step, sin_step : float
+        cos(2π/N_b), sin(2π/N_b).
     kb : float
         K_b (N/m^{3/2}).
     clearance : float
@@ -63,9 +68,8 @@ def hertz_bearing_force(
         Written: out[0:3] = (F_r1, F_r2, F_a) (N); out[3:12] = dF/d(x_r1, x_r2, x_a)
         row-major (N/m), out[3 + 3 j + k] = dF_j/dx_k.
     """
-    step = 2.0 * math.pi / n_balls
-    cd = math.cos(step)
-    sd = math.sin(step)
+    cd = cos_step
+    sd = sin_step
     c = cos0
     s = sin0
     na = axial_sign * sin_alpha

@@ -84,9 +84,9 @@ MAX_HARMONICS = 64
     _CAGE2,
 ) = range(9)
 _HEAD = 9
-# per bearing (4): n_balls, κ_H, γ_r, cos α0, sin α0, s_a
+# per bearing (4): n_balls, κ_H, γ_r, cos α0, sin α0, s_a, cos 2π/N_b, sin 2π/N_b
 _BR = _HEAD
-_BR_LEN = 6
+_BR_LEN = 8
 _GRAD = _BR + 4 * _BR_LEN  # ∇X (19)
 _MINV = _GRAD + N_DOF  # 1 / m_i (19)
 _F0 = _MINV + N_DOF  # constant generalized forces / m_i (19)
@@ -190,6 +190,8 @@ def _bearings(y, e, p, dy, jac, want_jac):
             c0,
             s0,
             int(p[base]),
+            p[base + 6],
+            p[base + 7],
             p[base + 1],
             p[base + 2],
             p[base + 3],
@@ -233,9 +235,7 @@ def _jacobian(y, e, p, s, jac):
     _, dfb = dead_zone(x, p[_B], s[0], s[1])
     kf = e[0] * dfb
     z2 = 2.0 * p[_ZETA]
-    for i in range(_DIM):
-        for j in range(_DIM):
-            jac[i, j] = 0.0
+    jac[:, :] = 0.0
     for i in range(N_DOF):
         jac[i, N_DOF + i] = 1.0
         row = _SP + i * 2 * _SP_W
@@ -464,7 +464,11 @@ def pack(params: dict) -> np.ndarray:
         c1,
         c2,
     ]
-    p[_BR : _BR + 4 * _BR_LEN] = np.ravel(bearing_rows(params))
+    rows = [
+        (*row, math.cos(2.0 * math.pi / row[0]), math.sin(2.0 * math.pi / row[0]))
+        for row in bearing_rows(params)
+    ]
+    p[_BR : _BR + 4 * _BR_LEN] = np.ravel(rows)
     p[_GRAD : _GRAD + N_DOF] = mesh_gradient(params)
     p[_MINV : _MINV + N_DOF] = 1.0 / m
     p[_F0 : _F0 + N_DOF] = constant_forces(params) / m
