@@ -336,3 +336,32 @@ def test_configs_validate_and_experiment_table(tmp_path):
     for r in rows[1:]:
         rms, mean_abs = float(r[5]), float(r[7])
         assert 0 < mean_abs < rms  # mean |a| ≤ RMS (Cauchy–Schwarz), strictly for a non-constant a
+
+
+def test_observables_are_the_right_hand_side_in_si():
+    """The acceleration observable is the X2 row of the right-hand side in m/s², its helper
+    squares to |a| (so its RMS² is the mean |a|), the ball-force observables are the radial
+    Hertz forces of b11 (X, Z) and b21 (Y, Z) in N."""
+    prm = _params(omega=1.0, force=0.04)
+    p = MODEL.pack(prm)
+    rng = np.random.default_rng(8)
+    y0 = sb.default_initial_state(prm)
+    for _ in range(5):
+        y = y0 + rng.normal(scale=0.2, size=38)
+        tau = rng.uniform(0, 30)
+        e = np.empty(7)
+        sb.excitation(tau, p, e)
+        g = np.empty(2)
+        sb.switching(tau, y, p, g)
+        s = np.where(g >= 0, 1.0, -1.0)
+        dy = np.empty(38)
+        sb.rhs(y, e, p, s, dy)
+        out = np.empty(len(MODEL.observables))
+        sb.observables(tau, y, e, p, out)
+        a = dy[19 + 3] * prm["acceleration_unit"]
+        assert out[3] == pytest.approx(a, rel=1e-12, abs=1e-12)
+        assert out[4] ** 2 == pytest.approx(abs(a), rel=1e-12) and np.sign(out[4]) == np.sign(a)
+        hertz, _ = sb.hertz_force(prm, y[:19], (math.atan2(e[4], e[3]), math.atan2(e[6], e[5])))
+        unit = prm["force_unit"]
+        assert out[5] == pytest.approx(math.hypot(hertz[7], hertz[9]) * unit, rel=1e-9)
+        assert out[6] == pytest.approx(math.hypot(hertz[14], hertz[15]) * unit, rel=1e-9)
