@@ -26,11 +26,14 @@ run: $(STAMP)
 	$(GS) run $(CONFIG) --overwrite $(if $(JOBS),-j $(JOBS))
 	$(GS) plot
 
+# the suite on every core (pytest-xdist), a test file per worker: the files that share a
+# compiled kernel or a session fixture stay together; TEST_JOBS=0 runs it in this process
+TEST_JOBS ?= auto
 test: $(STAMP_DEV)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_JOBS) --dist loadfile
 
 test-slow: $(STAMP_DEV)
-	$(PY) -m pytest -q -m slow
+	$(PY) -m pytest -q -m slow -n $(TEST_JOBS) --dist loadfile
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench.py
