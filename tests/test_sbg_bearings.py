@@ -33,6 +33,18 @@ def _params(**over) -> dict:
     return prm
 
 
+def _field_at(tau, y, p):
+    """(e, s, dy): the excitation at τ, the branch signs of y there and the right-hand side."""
+    e = np.empty(7)
+    sb.excitation(tau, p, e)
+    g = np.empty(2)
+    sb.switching(tau, y, p, g)
+    s = np.where(g >= 0, 1.0, -1.0)
+    dy = np.empty(38)
+    sb.rhs(y, e, p, s, dy)
+    return e, s, dy
+
+
 def _si(phys: dict) -> dict:
     """The dimensional constants of the physical inputs, recomputed here."""
     z1, z2 = phys["teeth_pinion"], phys["teeth_gear"]
@@ -172,14 +184,7 @@ def test_rhs_equals_the_dimensional_model():
         y[19:25] = qd[order] / (bm * c["wn"])
         y[25] = (c["r1"] * qd[3] - c["r2"] * qd[7]) / (bm * c["wn"])
         y[26:] = qd[8:] / (bm * c["wn"])
-        tau = t * c["wn"]
-        e = np.empty(7)
-        sb.excitation(tau, p, e)
-        g = np.empty(2)
-        sb.switching(tau, y, p, g)
-        s = np.where(g >= 0, 1.0, -1.0)
-        dy = np.empty(38)
-        sb.rhs(y, e, p, s, dy)
+        _, _, dy = _field_at(t * c["wn"], y, p)
         scale = bm * c["wn"] ** 2
         np.testing.assert_allclose(dy[:19], y[19:], rtol=0, atol=0)
         np.testing.assert_allclose(dy[19:25], acc[order] / scale, rtol=1e-8, atol=1e-9)
@@ -232,13 +237,9 @@ def test_static_equilibrium_is_a_rest_point(force):
     )
     p = MODEL.pack(prm)
     y = sb.default_initial_state(prm)
-    e = np.empty(7)
-    sb.excitation(0.0, p, e)
+    _, _, dy = _field_at(0.0, y, p)
     g = np.empty(2)
     sb.switching(0.0, y, p, g)
-    s = np.where(g >= 0, 1.0, -1.0)
-    dy = np.empty(38)
-    sb.rhs(y, e, p, s, dy)
     assert np.max(np.abs(dy)) < 1e-10
     if force == 0.0:
         # the mesh is open (centre of the backlash) and the bearing masses sag in −Z
@@ -349,13 +350,7 @@ def test_observables_are_the_right_hand_side_in_si():
     for _ in range(5):
         y = y0 + rng.normal(scale=0.2, size=38)
         tau = rng.uniform(0, 30)
-        e = np.empty(7)
-        sb.excitation(tau, p, e)
-        g = np.empty(2)
-        sb.switching(tau, y, p, g)
-        s = np.where(g >= 0, 1.0, -1.0)
-        dy = np.empty(38)
-        sb.rhs(y, e, p, s, dy)
+        e, _, dy = _field_at(tau, y, p)
         out = np.empty(len(MODEL.observables))
         sb.observables(tau, y, e, p, out)
         a = dy[19 + 3] * prm["acceleration_unit"]

@@ -524,7 +524,23 @@ def hertz_force(
     return B, J
 
 
+#: static equilibria by packed parameter vector: derived(), step_scales() and the initial
+#: state of one parameter set each need it (a Newton solve of ~30 ms)
+_EQUILIBRIA: dict[bytes, np.ndarray] = {}
+
+
 def static_equilibrium(params: dict) -> np.ndarray:
+    """:func:`solve_static_equilibrium`, remembered per packed parameter vector (a copy)."""
+    key = pack(params).tobytes()
+    q = _EQUILIBRIA.get(key)
+    if q is None:
+        if len(_EQUILIBRIA) >= 256:
+            _EQUILIBRIA.clear()
+        q = _EQUILIBRIA[key] = solve_static_equilibrium(params)
+    return q.copy()
+
+
+def solve_static_equilibrium(params: dict) -> np.ndarray:
     """q (19,) at rest under the drive and gravity at the mean mesh stiffness, no error, cage
     angles 0: u carries F_n = f1m / c_z (x_ml = b + F_n beyond the drive flank, or the centre of
     the backlash without load); the translations by Newton's method on the other 18
