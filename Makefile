@@ -41,6 +41,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_size.py
 	$(PY) benchmarks/bench_models.py
 	$(PY) benchmarks/bench_steps.py
+	$(PY) benchmarks/bench_ensemble.py
 
 lint: $(STAMP_DEV)
 	$(VENV)/bin/ruff check gearsweep tests benchmarks

@@ -560,7 +560,7 @@ def test_unknown_nested_key_suggests(tmp_path):
         f"{tmp_path / 'study.yaml'}: unknown key `solver.step_per_period` (value 256). "
         "Did you mean `steps_per_period`? Valid keys under `solver`: method, steps_per_period, "
         "auto_min_steps, auto_steps_per_fastest_period, transient_periods, periods, "
-        "initial_state, locate_switching, max_switches_per_step."
+        "initial_state, locate_switching, max_switches_per_step, ensemble."
     )
 
 

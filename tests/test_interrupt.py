@@ -212,7 +212,10 @@ def test_a_killed_worker_costs_only_its_task(tmp_path, study_file, reference):
 
 def test_second_run_into_a_busy_output_is_refused(tmp_path, study_file):
     out = tmp_path / "busy.h5"
-    first = gearsweep("run", study_file, "--out", out, "-q", "-j", 2)
+    # long enough (about 10 s) that it is still running when the second one starts
+    first = gearsweep(
+        "run", study_file, "--out", out, "-q", "-j", 2, "--set", "solver.periods=4000"
+    )
     wait_for_rows(out, first, 5)
     before = partial_path(out).stat().st_ino
     second = gearsweep("run", study_file, "--out", out, "-q", "--overwrite")

@@ -24,7 +24,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy import signal
 
 __all__ = [
     "WINDOWS",
@@ -47,6 +46,8 @@ def _window(name: str, n: int) -> np.ndarray:
     if name == "rectangular":
         return np.ones(n)
     # periodic (DFT-even) windows: an on-bin tone falls exactly on a bin of the window's kernel
+    from scipy import signal  # imported here: scipy.signal takes a second to import
+
     return signal.get_window(name, n, fftbins=True)
 
 

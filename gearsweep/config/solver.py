@@ -28,6 +28,8 @@ from gearsweep.models import Model
 AUTO = "auto"
 
 SOLVER_METHODS = ("rk4",)
+#: ``solver.ensemble``: lockstep kernel where points are independent, or one point at a time
+ENSEMBLE_MODES = ("auto", "off")
 #: solver keys a sweep may vary, as ``solver.<key>``
 SWEEPABLE = ("steps_per_period", "transient_periods", "periods")
 SOLVER_SWEEPABLE = tuple(f"solver.{name}" for name in SWEEPABLE)
@@ -55,6 +57,20 @@ class StepsPerPeriod(Check):
 
     def describe(self) -> str:
         return "`auto`, or an integer >= 8, at most 1000000"
+
+
+@dataclass(frozen=True)
+class EnsembleMode(Check):
+    """``auto`` or ``off``; YAML reads a bare ``off`` (and ``no``, ``false``) as false, which
+    means ``off`` too."""
+
+    def __call__(self, ctx: Ctx, value: Any, path: KeyPath, scope: Scope) -> str:
+        if value is False:
+            return "off"
+        return Choice(ENSEMBLE_MODES)(ctx, value, path, scope)
+
+    def describe(self) -> str:
+        return "`auto` or `off`"
 
 
 @section
@@ -94,6 +110,13 @@ class Solver:
         64,
         Int(1, limit=100_000),
         "switching crossings allowed within one step before the point fails",
+    )
+    ensemble: str = key(
+        AUTO,
+        EnsembleMode(),
+        "`auto`: independent points (sweeps, Monte Carlo draws, quadrature grids, maps) are "
+        "integrated several at a time in lockstep by the ensemble kernel, the same numbers "
+        "to the last bit, faster; `off`: one point at a time",
     )
 
 

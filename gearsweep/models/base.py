@@ -292,6 +292,8 @@ class Model:
         in multiples of the forcing frequency 2π/period (e.g. ``[("ωh", 1.0), ("ωF", 1.5)]``),
         for marking harmonics and their combinations on spectra (default: the forcing
         frequency alone, labelled ω)
+    ensemble_lanes : points the ensemble kernel integrates in lockstep (0: chosen from
+        ``dim``, see :meth:`lanes`)
     """
 
     name: str
@@ -318,6 +320,15 @@ class Model:
     step_scales: Callable[[dict], tuple[float, int]] | None = None
     physical: PhysicalInputs | None = None
     excitation_orders: Callable[[dict], list[tuple[str, float]]] | None = None
+    ensemble_lanes: int = 0
+
+    def lanes(self) -> int:
+        """Lanes of the ensemble kernel: ``ensemble_lanes``, else 16 for up to 8 states and 8
+        above (the lanes' work arrays, (dim, dim, lanes) for the Jacobian, stay in the
+        first-level caches; benchmarks/README.md has the measured widths)."""
+        if self.ensemble_lanes > 0:
+            return int(self.ensemble_lanes)
+        return 16 if self.dim <= 8 else 8
 
     def excitation_order_list(self, params: dict) -> list[tuple[str, float]]:
         """[(label, order)] of the excitation frequencies (see ``excitation_orders``)."""

@@ -42,7 +42,7 @@ import math
 import numpy as np
 
 from gearsweep.bearings.kernel import hertz_bearing_force
-from gearsweep.jit import kernel_function, kernel_inline, stack_array_1d
+from gearsweep.jit import kernel_function, kernel_inline, stack_array_1d, stack_array_2d
 from gearsweep.models.base import (
     CHOICE,
     HARMONICS,
@@ -219,7 +219,9 @@ def _rhs(y, e, p, s, dy):
     for i in range(N_DOF):
         dy[i] = y[N_DOF + i]
         dy[N_DOF + i] = p[_F0 + i] - p[_MINV + i] * force * p[_GRAD + i] + _linear(y, p, i)
-    _bearings(y, e, p, dy, dy.reshape((1, _DIM)), False)
+    # no Jacobian wanted: a placeholder (dy may be a strided lane of the ensemble kernel,
+    # which has no reshape)
+    _bearings(y, e, p, dy, stack_array_2d(1, _DIM), False)
 
 
 @kernel_inline

@@ -7,6 +7,7 @@ resumed run plans exactly what the interrupted one planned.
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import dataclass
 
@@ -289,9 +290,15 @@ def default_jobs() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def kernel_calls_estimate(study: Study) -> int:
-    """Points a study integrates (sweep, kept points, a rough count for the stochastic part)."""
-    n = sum(line.n for line in sweep_lines(study)) + len(study.points or ())
+def kernel_calls_estimate(study: Study, independent_only: bool = False) -> int:
+    """Points a study integrates (sweep, kept points, a rough count for the stochastic part);
+    with ``independent_only`` those that may run on the ensemble kernel (independent sweep
+    points and the stochastic part, not the continuation lines and the kept points)."""
+    lines = sweep_lines(study)
+    if independent_only:
+        n = sum(line.n for line in lines if not line.continuation)
+    else:
+        n = sum(line.n for line in lines) + len(study.points or ())
     sto = study.stochastic
     if sto is not None:
         cells = len(sto.mean) * len(sto.variance)
@@ -302,19 +309,45 @@ def kernel_calls_estimate(study: Study) -> int:
     return n
 
 
-def estimated_seconds(study: Study, n_points: int) -> float:
-    """Rough single-core compute time of ``n_points`` points (only to choose the worker count)."""
+def point_steps(study: Study) -> int:
+    """RK4 steps of one point at the study's own parameters (transient and analysed)."""
     sv = study.solver_for(study.model.params.as_dict())
-    steps = (sv.transient_periods + sv.periods) * sv.steps_per_period
-    k = study.analysis.lyapunov.exponents
-    return n_points * steps * STEP_COST_NS * (1 + 0.25 * k) * 1e-9
+    return (sv.transient_periods + sv.periods) * sv.steps_per_period
 
 
-def effective_jobs(jobs: int, study: Study, n_points: int) -> int:
-    """Workers actually started: none (in-process) when the work costs less than starting
+def estimated_seconds(study: Study, n_points: int, step_ns: float | None = None) -> float:
+    """Rough single-core compute time of ``n_points`` points (only to choose the worker count
+    and the task size): ``step_ns`` is the measured cost of one step of the study's kernel
+    (:func:`gearsweep.runner.run.measure_step_ns`); without it a fixed 40 ns per step with one
+    tangent vector is assumed."""
+    if step_ns is None:
+        k = study.analysis.lyapunov.exponents
+        step_ns = STEP_COST_NS * (1 + 0.25 * k)
+    return n_points * point_steps(study) * step_ns * 1e-9
+
+
+def effective_jobs(jobs: int, study: Study, n_points: int, step_ns: float | None = None) -> int:
+    """Workers actually used: none (in-process) when the work costs less than starting
     them, else ``jobs``. The numbers do not depend on this choice."""
     if jobs <= 1 or n_points <= 1:
         return 1
-    if estimated_seconds(study, n_points) < 2.0 * WORKER_START_S * jobs:
+    if estimated_seconds(study, n_points, step_ns) < 2.0 * WORKER_START_S * jobs:
         return 1
     return jobs
+
+
+#: wanted duration of one task, s: long enough that handing it out costs nothing, short enough
+#: that the workers finish together and an interrupted run loses little
+TASK_S = 4.0
+
+
+def chunk_size(n: int, jobs: int, point_s: float, lanes: int) -> int:
+    """Points per task of an independent sweep of ``n`` points: about :data:`TASK_S` of work
+    (``point_s`` s per point), at least eight tasks per worker while there are points enough,
+    and whole blocks of the ensemble kernel (``lanes`` points; 1: no ensemble)."""
+    by_time = max(1, int(TASK_S / max(point_s, 1e-9)))
+    by_balance = max(1, math.ceil(n / (8 * jobs)))
+    size = min(by_time, by_balance)
+    if lanes > 1:
+        size = math.ceil(size / lanes) * lanes
+    return max(1, min(size, n))

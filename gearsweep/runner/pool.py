@@ -36,6 +36,59 @@ POLL_S = 0.2
 OnResult = Callable[[Any, Any], Iterable[Any] | None]
 
 
+def _loky_executor(workers: int):
+    from joblib.externals.loky import get_reusable_executor
+
+    return get_reusable_executor(
+        max_workers=workers, timeout=60, initializer=init_worker, initargs=(os.getpid(),)
+    )
+
+
+def preload_kernels(model_name: str, exponents: int, ensemble: bool) -> int:
+    """Load (from numba's cache) the kernels a study's points call, in this process: what a
+    worker does first, so that its first task computes at once. Returns the process id."""
+    from gearsweep.models import get_model
+    from gearsweep.solvers.codegen import kernel_module
+
+    model = get_model(model_name)
+    kern = kernel_module(model, exponents)
+    # numba loads a function's machine code at its first call: one step of each
+    params = model.defaults()
+    from gearsweep.solvers.point import integrate, integrate_ensemble
+
+    args = (model.pack(params), float(model.period(params)), model.periodic_excitation(params))
+    y0 = model.default_initial_state(params)
+    short = dict(steps_per_period=8, transient_periods=0, periods=1, rms=False, max_poincare=1)
+    try:
+        integrate(model, *args, y0, exponents=exponents, **short)
+        if ensemble:
+            integrate_ensemble(
+                model,
+                [args[0]] * 2,
+                [args[1]] * 2,
+                args[2],
+                [y0] * 2,
+                exponents=exponents,
+                **short,
+            )
+    except Exception:  # noqa: BLE001 - only a head start: the tasks report real failures
+        pass
+    del kern
+    return os.getpid()
+
+
+def prestart_workers(jobs: int, model_name: str, exponents: int, ensemble: bool) -> None:
+    """Start the ``jobs - 1`` loky workers of a run now and have each load the kernels, while
+    the parent goes on with its own start (the kernel warm-up, the plan, the store): the
+    executor is joblib's reusable one, which :class:`TaskPool` then finds running. Measured
+    on the 401-point sbg_mesh sweep: see benchmarks/README.md."""
+    if jobs <= 1:
+        return
+    executor = _loky_executor(jobs - 1)
+    for _ in range(jobs - 1):
+        executor.submit(preload_kernels, model_name, exponents, ensemble)
+
+
 class RunError(Exception):
     """A run that cannot start (bad output path, missing backend): exit code 2."""
 
@@ -60,9 +113,17 @@ class TaskPool:
     jobs : worker processes (1 and backend loky: in-process, no workers)
     backend : ``"loky"`` or ``"dask"``
     scheduler : Dask scheduler address; None starts a local cluster of ``jobs`` workers
+    preload : (model name, exponents, ensemble) whose kernels each Dask worker loads first
     """
 
-    def __init__(self, jobs: int, backend: str = "loky", scheduler: str | None = None) -> None:
+    def __init__(
+        self,
+        jobs: int,
+        backend: str = "loky",
+        scheduler: str | None = None,
+        preload: tuple[str, int, bool] | None = None,
+    ) -> None:
+        self.preload = preload
         self.jobs = int(jobs)
         self.backend = backend
         self.scheduler = scheduler
@@ -74,6 +135,19 @@ class TaskPool:
     @property
     def parallel(self) -> bool:
         return self.backend == "dask" or self.jobs > 1
+
+    @property
+    def parent_computes(self) -> bool:
+        """With loky the parent is one of the ``jobs``: it runs tasks itself while its
+        ``jobs - 1`` worker processes start and run theirs (its kernel is already loaded, so
+        the first points start at once instead of after a worker's start-up). On Dask only
+        the cluster computes and the client writes."""
+        return self.backend == "loky"
+
+    @property
+    def workers(self) -> int:
+        """Worker processes to start."""
+        return max(1, self.jobs - 1) if self.parent_computes else self.jobs
 
     def __enter__(self) -> TaskPool:
         if self.parallel:
@@ -95,13 +169,14 @@ class TaskPool:
                 self._client = Client(self.scheduler)
             else:
                 self._client = Client(processes=True, n_workers=self.jobs, threads_per_worker=1)
+            if self.preload is not None:
+                # every worker loads the kernels once, before its first task; the parent
+                # compiled them (warm_up), so workers on this host load numba's cache and
+                # never compile side by side
+                self._client.run(preload_kernels, *self.preload)
             self._executor = self._client.get_executor()
             return
-        from joblib.externals.loky import get_reusable_executor
-
-        self._executor = get_reusable_executor(
-            max_workers=self.jobs, timeout=60, initializer=init_worker, initargs=(os.getpid(),)
-        )
+        self._executor = _loky_executor(self.workers)
 
     def _stop(self, kill: bool) -> None:
         if self._client is not None:
@@ -161,17 +236,40 @@ class TaskPool:
         lost_errors = _lost_errors()
         pending = self._pending
         pending.clear()
+        queue: deque = deque(tasks)
+        # tasks handed to the workers at a time: enough to keep each busy between two polls,
+        # few enough that the parent finds tasks left to run itself
+        in_flight = self.workers + 1 if self.parent_computes else len(queue) + 1
 
         def submit(task: Any, attempt: int) -> None:
             pending[self._executor.submit(execute, task)] = (task, attempt)
 
-        for task in tasks:
-            submit(task, 1)
-        while pending:
+        def follow_ups(task: Any, result: Any) -> None:
+            for follow in on_result(task, result) or ():
+                if self.parent_computes:
+                    queue.append(follow)
+                else:
+                    submit(follow, 1)
+
+        while queue or pending:
             interrupt.check()
-            finished, _ = wait(list(pending), timeout=POLL_S, return_when=FIRST_COMPLETED)
+            while queue and (not self.parent_computes or len(pending) < in_flight):
+                submit(queue.popleft(), 1)
+            done = [f for f in pending if f.done()]
+            if not done:
+                if self.parent_computes and queue:
+                    task = queue.popleft()
+                    try:
+                        result = task.run()
+                    except interrupt.Interrupted:
+                        raise
+                    except Exception as exc:  # noqa: BLE001 - a bug in a task: record, go on
+                        result = task.failed(f"{type(exc).__name__}: {exc}")
+                    follow_ups(task, result)
+                    continue
+                done, _ = wait(list(pending), timeout=POLL_S, return_when=FIRST_COMPLETED)
             lost = []
-            for fut in finished:
+            for fut in done:
                 task, attempt = pending.pop(fut)
                 try:
                     result = fut.result()
@@ -180,8 +278,7 @@ class TaskPool:
                     continue
                 except Exception as exc:  # noqa: BLE001 - a bug in a task: record, go on
                     result = task.failed(f"{type(exc).__name__}: {exc}")
-                for follow in on_result(task, result) or ():
-                    submit(follow, 1)
+                follow_ups(task, result)
             if lost:
                 self._recover(lost, pending, submit, on_result)
 

@@ -17,6 +17,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 import gearsweep.runner.interrupt as interrupt
 from gearsweep.config import Study, dump_study
 from gearsweep.config.resources import estimate_bytes
@@ -26,15 +28,16 @@ from gearsweep.runner.events import find_events
 from gearsweep.runner.plan import (
     default_jobs,
     effective_jobs,
+    estimated_seconds,
     kernel_calls_estimate,
     line_groups,
     point_groups,
     store_header,
     sweep_lines,
 )
-from gearsweep.runner.pool import RunError, TaskPool
-from gearsweep.runner.stochastic import StochasticDriver
+from gearsweep.runner.pool import RunError, TaskPool, prestart_workers
 from gearsweep.runner.sweep import SweepDriver
+from gearsweep.solvers.point import ensemble_available
 from gearsweep.solvers.status import is_failure
 from gearsweep.store import (
     OutputBusy,
@@ -217,9 +220,7 @@ def warm_up(study: Study) -> float:
             model.pack(params),
             float(model.period(params)),
             model.periodic_excitation(params),
-            model.default_initial_state(params)
-            if study.solver.initial_state is None
-            else study.solver.initial_state,
+            _start_state(study, model, params),
             steps_per_period=8,
             transient_periods=0,
             periods=1,
@@ -240,7 +241,83 @@ def warm_up(study: Study) -> float:
             f"model {source}: computing one period at the study's parameters raised "
             f"{type(exc).__name__}: {exc}"
         ) from None
+    if wants_ensemble(study):
+        from gearsweep.solvers.point import integrate_ensemble
+
+        try:
+            integrate_ensemble(
+                model,
+                [model.pack(params)] * 2,
+                [float(model.period(params))] * 2,
+                model.periodic_excitation(params),
+                [np.asarray(_start_state(study, model, params), float)] * 2,
+                steps_per_period=8,
+                transient_periods=0,
+                periods=1,
+                exponents=study.analysis.lyapunov.exponents,
+                rms=False,
+                max_poincare=1,
+            )
+        except Exception as exc:  # the one-point kernel works: the study runs without lanes
+            first = str(exc).strip().splitlines()
+            print(
+                f"warning: model {source}: the ensemble kernel does not compile "
+                f"({type(exc).__name__}: {first[0][:200] if first else ''}); its points run "
+                "one at a time (docs/models.md, the lane views)",
+                file=sys.stderr,
+            )
     return time.perf_counter() - t0
+
+
+def _start_state(study: Study, model, params: dict):
+    init = study.solver.initial_state
+    return model.default_initial_state(params) if init is None else init
+
+
+def wants_ensemble(study: Study) -> bool:
+    """Whether the study's independent points may run on the ensemble kernel: allowed by its
+    settings, and enough of them for a block half full (the kernel is then compiled, or
+    loaded, before the workers start)."""
+    sv = study.solver
+    lanes = get_model(study.model.name).lanes()
+    return (
+        sv.ensemble == "auto"
+        and sv.locate_switching
+        and study.analysis.lyapunov.method == "variational"
+        and kernel_calls_estimate(study, independent_only=True) >= max(2, lanes // 2)
+    )
+
+
+def measure_step_ns(study: Study) -> float:
+    """The cost of one step of the study's scalar kernel on this machine at the study's own
+    parameters, ns: the least of three timed runs of two periods (the kernel already loaded by
+    :func:`warm_up`). For the cost model only (worker count, task size)."""
+    from gearsweep.solvers.point import integrate
+
+    model = get_model(study.model.name)
+    params = study.model.params.as_dict()
+    sv = study.solver_for(params)
+    n = sv.steps_per_period
+    best = float("inf")
+    y0 = _start_state(study, model, params)
+    for _ in range(3):
+        t0 = time.perf_counter()
+        integrate(
+            model,
+            model.pack(params),
+            float(model.period(params)),
+            model.periodic_excitation(params),
+            y0,
+            steps_per_period=n,
+            transient_periods=1,
+            periods=1,
+            exponents=study.analysis.lyapunov.exponents,
+            rms=False,
+            max_poincare=1,
+            method=study.analysis.lyapunov.method,
+        )
+        best = min(best, time.perf_counter() - t0)
+    return best / (2 * n) * 1e9
 
 
 def _model_file(model) -> str:
@@ -288,6 +365,15 @@ def run_study(
     backend = backend or study.run.backend
     scheduler = scheduler or study.run.scheduler
     _check_backend(backend)
+    if (
+        backend == "loky"
+        and jobs > 1
+        and (not auto_jobs or effective_jobs(jobs, study, kernel_calls_estimate(study)) > 1)
+    ):
+        # the workers start while this process loads its kernels and plans
+        prestart_workers(
+            jobs, study.model.name, study.analysis.lyapunov.exponents, wants_ensemble(study)
+        )
     warm_up(study)  # before anything is written: a model that does not compile is bad input
     _prepare_folder(out)
     lock = _lock(out)
@@ -310,7 +396,10 @@ def _run_locked(
     model = get_model(study.model.name)
     lines = sweep_lines(study)
     n_calls = kernel_calls_estimate(study)
-    used = effective_jobs(jobs, study, n_calls) if backend == "loky" and auto_jobs else jobs
+    step_ns = measure_step_ns(study)
+    used = jobs
+    if backend == "loky" and auto_jobs:
+        used = effective_jobs(jobs, study, n_calls, step_ns)
     header = store_header(study, model, command, jobs, backend)
     groups = line_groups(study, model, lines) + point_groups(study, model)
     writer, resumed, note = _open_writer(study, out, resume, overwrite, header, groups)
@@ -320,12 +409,21 @@ def _run_locked(
     try:
         with interrupt.catch_signals():
             try:
-                sweep = SweepDriver(study, lines, writer, used)
+                k = study.analysis.lyapunov.exponents
+                ok = wants_ensemble(study) and ensemble_available(model, k)
+                lanes = model.lanes() if ok else 1
+                point_s = estimated_seconds(study, 1, step_ns)
+                sweep = SweepDriver(study, lines, writer, used, point_s=point_s, lanes=lanes)
                 bar = _bar(study, n_points, sweep.points_done(), quiet)
                 sweep.progress = bar.update if bar is not None else None
                 stochastic: StochasticRecord | None = None
                 events = None
-                with TaskPool(used, backend, scheduler) as pool:
+                preload = (
+                    study.model.name,
+                    study.analysis.lyapunov.exponents,
+                    wants_ensemble(study),
+                )
+                with TaskPool(used, backend, scheduler, preload) as pool:
                     pool.run(sweep.first_tasks(), sweep.on_result)
                     if wants_events(study, lines):
                         if bar is not None:
@@ -339,6 +437,9 @@ def _run_locked(
                         if bar is not None:
                             bar.close()
                             bar = _bar(study, 0, 0, quiet, f"{study.study} stochastic")
+                        # imported here: scipy.stats and scipy.optimize take half a second
+                        from gearsweep.runner.stochastic import StochasticDriver
+
                         driver = StochasticDriver(
                             pool, study, writer.journal, bar.update if bar is not None else None
                         )

@@ -51,8 +51,8 @@ from gearsweep.runner.pool import TaskPool
 from gearsweep.runner.tasks import CriticalSigma, EvaluateValues, Evaluations
 from gearsweep.solvers import status as st
 
-#: points per worker task
-CHUNK = 24
+#: points per worker task (whole blocks of the ensemble kernel: a multiple of 16 and 8 lanes)
+CHUNK = 32
 #: the default map covers the means ± this many standard deviations
 MAP_SIGMAS = 8.0
 #: most bisection rounds of one refinement phase

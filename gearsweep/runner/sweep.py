@@ -11,7 +11,6 @@ uninterrupted run did), so the numbers are bitwise those of an uninterrupted run
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 
@@ -19,14 +18,12 @@ import numpy as np
 
 from gearsweep.config import Study
 from gearsweep.records import HistoryRecord
-from gearsweep.runner.plan import LinePlan
+from gearsweep.runner.plan import LinePlan, chunk_size
 from gearsweep.runner.tasks import KeptHistory, SegmentResult, SweepSegment
 from gearsweep.store import StoreWriter
 
 #: points per task of a continuation line (the next segment starts from this one's end)
 LINE_SEGMENT = 16
-#: most points per task of an independent sweep
-MAX_CHUNK = 64
 
 
 class SweepDriver:
@@ -39,6 +36,8 @@ class SweepDriver:
     writer : the store being written
     jobs : worker processes (chunks are sized so that every worker gets several)
     progress : called with the number of points each result brings
+    point_s : estimated single-core seconds of one point (the task size)
+    lanes : points of one ensemble-kernel block (1: no ensemble); chunks are whole blocks
     """
 
     def __init__(
@@ -48,6 +47,8 @@ class SweepDriver:
         writer: StoreWriter,
         jobs: int,
         progress: Callable[[int], None] | None = None,
+        point_s: float = 0.05,
+        lanes: int = 1,
     ) -> None:
         self.study = study
         self.lines = {line.group: line for line in lines}
@@ -55,6 +56,8 @@ class SweepDriver:
         self.jobs = jobs
         self.progress = progress
         self.batch_size = study.run.batch_size
+        self.point_s = point_s
+        self.lanes = lanes
         self._last_checkpoint = time.perf_counter()
         # chain (flat row indices in run order) of every continuation row, by group
         self._chain_of: dict[str, dict[int, np.ndarray]] = {}
@@ -77,8 +80,8 @@ class SweepDriver:
                 if todo.size == 0:
                     continue
                 if not line.continuation:
-                    size = self.batch_size or min(
-                        MAX_CHUNK, max(1, math.ceil(todo.size / (8 * self.jobs)))
+                    size = self.batch_size or chunk_size(
+                        todo.size, self.jobs, self.point_s, self.lanes
                     )
                     for c in range(0, todo.size, size):
                         tasks.append(self._segment(line, todo[c : c + size], False))

@@ -26,7 +26,7 @@ from gearsweep.config import Params, Solver, Study
 from gearsweep.models import Model, get_model
 from gearsweep.records import HistoryRecord, PointRecord
 from gearsweep.solvers import status as st
-from gearsweep.solvers.point import integrate
+from gearsweep.solvers.point import ensemble_available, integrate, integrate_ensemble
 
 #: most samples kept per time history of a ``points:`` entry
 HISTORY_SAMPLES = 50_000
@@ -65,6 +65,160 @@ def _failed_record(model: Model, study: Study, status: int, message: str) -> Poi
     )
 
 
+@dataclass
+class _PointJob:
+    """One point made ready for a kernel: its inputs and the options of the integration."""
+
+    params: dict
+    solver: Solver
+    y0: np.ndarray
+    period: float
+    periodic: bool
+    p: np.ndarray
+    stride: int
+    n_hist: int | None
+    keep: int
+    wanted: int
+    history: bool
+    spectra: bool
+
+    def options(self, study: Study, obs_index: list[int]) -> dict:
+        """Keyword arguments of :func:`~gearsweep.solvers.point.integrate` but the history."""
+        analysis = study.analysis
+        sv = self.solver
+        return dict(
+            steps_per_period=sv.steps_per_period,
+            transient_periods=sv.transient_periods,
+            periods=sv.periods,
+            exponents=analysis.lyapunov.exponents,
+            observables=obs_index,
+            max_poincare=self.wanted,
+            rms=analysis.rms,
+            max_switches=sv.max_switches_per_step,
+        )
+
+    def lockstep_key(self, study: Study) -> tuple | None:
+        """Points with the same key may share an ensemble block; None: this one may not
+        (a time history, the two-trajectory method, unlocated switching, ``ensemble: off``)."""
+        sv = self.solver
+        if (
+            self.history
+            or self.spectra
+            or sv.ensemble == "off"
+            or not sv.locate_switching
+            or study.analysis.lyapunov.method != "variational"
+        ):
+            return None
+        return (
+            sv.steps_per_period,
+            sv.transient_periods,
+            sv.periods,
+            sv.max_switches_per_step,
+            self.periodic,
+            self.wanted,
+            len(self.p),
+        )
+
+
+def _prepare(
+    model: Model,
+    study: Study,
+    params: dict,
+    solver: Solver,
+    y0: np.ndarray | None,
+    history: bool,
+    spectra: bool,
+) -> _PointJob:
+    analysis = study.analysis
+    if y0 is None:
+        init = solver.initial_state
+        y0 = np.asarray(init, float) if init is not None else model.default_initial_state(params)
+    spec = analysis.spectrum
+    n_steps = solver.steps_per_period
+    if history:
+        stride, n_hist = history_stride(solver), None
+    elif spectra:
+        stride, n_hist = 1, spec.periods * n_steps
+    else:
+        stride, n_hist = 0, None
+    keep = analysis.poincare.max_points
+    wanted = max(keep, min(solver.periods, ZERO_ONE_SAMPLES)) if analysis.zero_one else keep
+    return _PointJob(
+        params,
+        solver,
+        np.asarray(y0, float),
+        float(model.period(params)),
+        bool(model.periodic_excitation(params)),
+        model.pack(params),
+        stride,
+        n_hist,
+        keep,
+        wanted,
+        history,
+        spectra,
+    )
+
+
+def _finish(model: Model, study: Study, job: _PointJob, res) -> tuple:
+    """(record, t, state) of a point from its kernel result (a PointResult)."""
+    analysis = study.analysis
+    spec = analysis.spectrum
+    solver = job.solver
+    keep = job.keep
+    poincare = res.poincare[-keep:] if res.poincare.shape[0] > keep else res.poincare
+    cl = analysis.classify
+    lle = float(res.lyapunov[0]) if res.lyapunov.size else float("nan")
+    motion, found = classify(
+        res.status, lle, poincare, cl.period_tolerance, cl.max_period, cl.lle_zero_tolerance
+    )
+    record = PointRecord(
+        status=res.status,
+        status_message="" if res.status == st.OK else res.message,
+        lyapunov=res.lyapunov,
+        poincare=poincare,
+        rms=res.rms,
+        final_state=res.final_state,
+        n_events=res.n_events,
+        motion=motion,
+        period=found,
+        forcing_period=job.period,
+        steps_per_period=solver.steps_per_period,
+        switch_range=res.switch_range,
+    )
+    if res.status == st.OK:
+        if analysis.zero_one:
+            record.zero_one = zero_one_k(res.poincare)
+        if (job.history or job.spectra) and res.history is not None:
+            spec_index = [model.dim + model.observables.index(o) for o in spec.observables]
+            summary = spectral_summary(
+                res.history[:, spec_index],
+                solver.steps_per_period // job.stride,
+                spec.periods,
+                spec.window,
+                spec.max_harmonic,
+                spec.peaks,
+            )
+            record.spectrum = summary.spectrum
+            record.peak_to_peak = summary.peak_to_peak
+            record.dominant_order = summary.dominant_order
+            record.dominant_amplitude = summary.dominant_amplitude
+    t = state = None
+    if job.history:
+        h = job.period / solver.steps_per_period
+        n = res.history.shape[0]
+        t = solver.transient_periods * job.period + (np.arange(n) + 1) * job.stride * h
+        state = res.history
+    return record, t, state
+
+
+def _exception_record(model: Model, study: Study, exc: Exception, history: bool) -> tuple:
+    last = traceback.format_exception_only(type(exc), exc)[-1].strip()
+    record = _failed_record(model, study, st.EXCEPTION, last)
+    width = model.dim + len(model.observables)
+    t, state = (np.empty(0), np.empty((0, width))) if history else (None, None)
+    return record, t, state
+
+
 def compute_point(
     model: Model,
     study: Study,
@@ -95,93 +249,91 @@ def compute_point(
     obs_index = [model.observables.index(o) for o in analysis.poincare.observables]
     t0 = time.perf_counter()
     try:
-        if y0 is None:
-            init = solver.initial_state
-            y0 = (
-                np.asarray(init, float) if init is not None else model.default_initial_state(params)
-            )
-        period = float(model.period(params))
-        spec = analysis.spectrum
-        n_steps = solver.steps_per_period
-        if history:
-            stride, n_hist = history_stride(solver), None
-        elif spectra:
-            stride, n_hist = 1, spec.periods * n_steps
-        else:
-            stride, n_hist = 0, None
-        keep = analysis.poincare.max_points
-        wanted = max(keep, min(solver.periods, ZERO_ONE_SAMPLES)) if analysis.zero_one else keep
+        job = _prepare(model, study, params, solver, y0, history, spectra)
         res = integrate(
             model,
-            model.pack(params),
-            period,
-            model.periodic_excitation(params),
-            y0,
-            steps_per_period=solver.steps_per_period,
-            transient_periods=solver.transient_periods,
-            periods=solver.periods,
-            exponents=analysis.lyapunov.exponents,
-            observables=obs_index,
-            max_poincare=wanted,
-            rms=analysis.rms,
+            job.p,
+            job.period,
+            job.periodic,
+            job.y0,
             locate=solver.locate_switching,
-            max_switches=solver.max_switches_per_step,
-            history_stride=stride,
+            history_stride=job.stride,
             method=analysis.lyapunov.method,
             separation=analysis.lyapunov.separation,
-            history_samples=n_hist,
+            history_samples=job.n_hist,
             history_observables=history or spectra,
+            **job.options(study, obs_index),
         )
-        poincare = res.poincare[-keep:] if res.poincare.shape[0] > keep else res.poincare
-        cl = analysis.classify
-        lle = float(res.lyapunov[0]) if res.lyapunov.size else float("nan")
-        motion, found = classify(
-            res.status, lle, poincare, cl.period_tolerance, cl.max_period, cl.lle_zero_tolerance
-        )
-        record = PointRecord(
-            status=res.status,
-            status_message="" if res.status == st.OK else res.message,
-            lyapunov=res.lyapunov,
-            poincare=poincare,
-            rms=res.rms,
-            final_state=res.final_state,
-            n_events=res.n_events,
-            motion=motion,
-            period=found,
-            forcing_period=period,
-            steps_per_period=solver.steps_per_period,
-            switch_range=res.switch_range,
-        )
-        if res.status == st.OK:
-            if analysis.zero_one:
-                record.zero_one = zero_one_k(res.poincare)
-            if (history or spectra) and res.history is not None:
-                spec_index = [model.dim + model.observables.index(o) for o in spec.observables]
-                summary = spectral_summary(
-                    res.history[:, spec_index],
-                    n_steps // stride,
-                    spec.periods,
-                    spec.window,
-                    spec.max_harmonic,
-                    spec.peaks,
-                )
-                record.spectrum = summary.spectrum
-                record.peak_to_peak = summary.peak_to_peak
-                record.dominant_order = summary.dominant_order
-                record.dominant_amplitude = summary.dominant_amplitude
-        t = state = None
-        if history:
-            h = period / solver.steps_per_period
-            n = res.history.shape[0]
-            t = solver.transient_periods * period + (np.arange(n) + 1) * stride * h
-            state = res.history
+        record, t, state = _finish(model, study, job, res)
     except Exception as exc:  # a bug or a bad value: record it, keep the study going
-        last = traceback.format_exception_only(type(exc), exc)[-1].strip()
-        record = _failed_record(model, study, st.EXCEPTION, last)
-        width = model.dim + len(model.observables)
-        t, state = (np.empty(0), np.empty((0, width))) if history else (None, None)
+        record, t, state = _exception_record(model, study, exc, history)
     record.compute_s = time.perf_counter() - t0
     return record, t, state
+
+
+def compute_points(
+    model: Model, study: Study, settings: list[tuple[dict, Solver]], spectra: bool = False
+) -> list[PointRecord]:
+    """Records of independent points (each from its solver's initial state): the ensemble
+    kernel for the points that may share a block (``solver.ensemble: auto``), lanes at a time,
+    :func:`compute_point` for the rest. The records are those of :func:`compute_point` on each
+    point, to the last bit; ``compute_s`` of a point in a block is the block's time shared.
+
+    ``settings`` : (params, solver) per point, in order. Checks for an interrupt between
+    blocks."""
+    records: list[PointRecord | None] = [None] * len(settings)
+    lanes_ok = ensemble_available(model, study.analysis.lyapunov.exponents)
+    groups: dict[tuple, list[tuple[int, _PointJob]]] = {}
+    alone: list[int] = []
+    for i, (params, solver) in enumerate(settings):
+        try:
+            job = _prepare(model, study, params, solver, None, False, spectra)
+        except Exception:  # compute_point records the failure with its message
+            alone.append(i)
+            continue
+        key = job.lockstep_key(study) if lanes_ok else None
+        if key is None:
+            alone.append(i)
+        else:
+            groups.setdefault(key, []).append((i, job))
+    lanes = model.lanes()
+    obs_index = [model.observables.index(o) for o in study.analysis.poincare.observables]
+    for members in groups.values():
+        # a block less than half full costs more than its points one at a time (the idle
+        # lanes are computed too; benchmarks/README.md)
+        blocks = [members[c : c + lanes] for c in range(0, len(members), lanes)]
+        for block in blocks:
+            if len(block) < max(2, lanes // 2):
+                alone.extend(i for i, _ in block)
+                continue
+            interrupt.check()
+            t0 = time.perf_counter()
+            jobs = [job for _, job in block]
+            try:
+                results = integrate_ensemble(
+                    model,
+                    [job.p for job in jobs],
+                    [job.period for job in jobs],
+                    jobs[0].periodic,
+                    [job.y0 for job in jobs],
+                    **jobs[0].options(study, obs_index),
+                )
+            except Exception:  # each point again alone, which records its own failure
+                alone.extend(i for i, _ in block)
+                continue
+            share = (time.perf_counter() - t0) / len(block)
+            for (i, job), res in zip(block, results, strict=True):
+                try:
+                    record = _finish(model, study, job, res)[0]
+                except Exception as exc:
+                    record = _exception_record(model, study, exc, False)[0]
+                record.compute_s = share
+                records[i] = record
+    for i in sorted(alone):
+        interrupt.check()
+        params, solver = settings[i]
+        records[i] = compute_point(model, study, params, solver, None, spectra=spectra)[0]
+    return records  # type: ignore[return-value]
 
 
 def execute(task):
@@ -229,6 +381,10 @@ class SweepSegment:
         model = get_model(self.study.model.name)
         spectra = self.study.analysis.spectrum.sweep
         y0 = None if self.y_start is None else np.asarray(self.y_start, float)
+        if not self.continuation and y0 is None:
+            settings = [self.study.settings_at(dict(a)) for a in self.assignments]
+            records = compute_points(model, self.study, settings, spectra)
+            return SegmentResult(self.group, self.indices, records)
         records = []
         for assignment in self.assignments:
             interrupt.check()
@@ -350,10 +506,8 @@ def evaluate(study: Study, parameter: str, values) -> Evaluations:
     out = Evaluations(
         np.empty(n), np.empty(n, np.int8), np.empty(n, np.int32), np.empty(n, np.int32)
     )
-    for i, value in enumerate(values):
-        interrupt.check()
-        params, solver = study.point_settings(parameter, value)
-        record, _, _ = compute_point(model, study, params, solver, None)
+    settings = [study.point_settings(parameter, value) for value in values]
+    for i, record in enumerate(compute_points(model, study, settings)):
         out.lle[i] = record.lle
         out.motion[i], out.period[i], out.status[i] = record.motion, record.period, record.status
     return out

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba.core.errors import NumbaError
 
 from gearsweep.models import Model
 from gearsweep.solvers import status as st
@@ -171,6 +172,114 @@ def integrate(
         surface_names=tuple(model.switch_name_list()),
         switch_range=np.array(switch_range),
     )
+
+
+#: kernels whose ensemble function failed to compile in this process (module key, k)
+_NO_ENSEMBLE: set[tuple[str, int]] = set()
+
+
+def ensemble_available(model: Model, exponents: int) -> bool:
+    """False once the model's ensemble kernel failed to compile in this process (its points
+    then run one at a time)."""
+    return (model.module, int(exponents)) not in _NO_ENSEMBLE
+
+
+def integrate_ensemble(
+    model: Model,
+    params: list[np.ndarray],
+    periods_T: list[float],
+    periodic: bool,
+    y0: list[np.ndarray],
+    *,
+    steps_per_period: int = 256,
+    transient_periods: int = 500,
+    periods: int = 2000,
+    exponents: int = 1,
+    observables: list[int] | None = None,
+    max_poincare: int = 200,
+    rms: bool = True,
+    max_switches: int = 64,
+) -> list[PointResult]:
+    """Integrate several points in lockstep with the ensemble kernel, ``model.lanes()`` at a
+    time (the last block filled with idle lanes): :func:`integrate` of each point with the
+    switching located and the variational exponents, to the last bit (see the ensemble kernel
+    in :mod:`gearsweep.solvers.rk4_switching`).
+
+    Parameters
+    ----------
+    params : packed parameters per point (the model's ``pack``), all of one length
+    periods_T : forcing period per point
+    periodic : the excitation of every point is periodic (points must agree)
+    y0 : (dim,) initial state per point
+    The other arguments are those of :func:`integrate`, shared by the points.
+    """
+    n = len(params)
+    if not (len(periods_T) == len(y0) == n):
+        raise ValueError("params, periods_T and y0 need one entry per point")
+    if n == 0:
+        return []
+    if not ensemble_available(model, exponents):
+        raise RuntimeError(f"the ensemble kernel of {model.name} did not compile")
+    dim = model.dim
+    lanes = model.lanes()
+    V0 = np.ascontiguousarray(initial_tangents(dim, exponents))
+    kern = kernel_module(model, exponents)
+    obs_index = np.asarray(
+        list(range(len(model.observables))) if observables is None else observables, np.int64
+    )
+    P = np.array([np.asarray(q, np.float64) for q in params])
+    T = np.asarray(periods_T, np.float64)
+    Y = np.array([np.asarray(y, np.float64).reshape(dim) for y in y0])
+    names = tuple(model.switch_name_list())
+    results: list[PointResult] = []
+    for start in range(0, n, lanes):
+        stop = min(start + lanes, n)
+        used = stop - start
+        fill = np.r_[np.arange(start, stop), np.full(lanes - used, start)]
+        active = np.arange(lanes) < used
+        try:
+            out = kern.integrate_ensemble(
+                np.ascontiguousarray(Y[fill]),
+                V0,
+                np.ascontiguousarray(P[fill]),
+                np.ascontiguousarray(T[fill]),
+                bool(periodic),
+                int(steps_per_period),
+                int(transient_periods),
+                int(periods),
+                int(max_switches),
+                obs_index,
+                int(max_poincare),
+                bool(rms),
+                float(RUNAWAY_LIMIT),
+                active,
+            )
+        except NumbaError:  # the model's functions do not take a lane's strided views
+            _NO_ENSEMBLE.add((model.module, int(exponents)))
+            raise
+        status, y, V, lyap, poincare, n_poincare, rms_v, n_events, per, counts, info, srange = out
+        for m in range(used):
+            sliding = None
+            if int(status[m]) == st.SLIDING:
+                sliding = (int(info[m, 0]), float(info[m, 1]))
+            results.append(
+                PointResult(
+                    status=int(status[m]),
+                    final_state=y[m].copy(),
+                    tangent=V[m].copy(),
+                    lyapunov=lyap[m].copy(),
+                    poincare=poincare[m, : n_poincare[m]].copy(),
+                    rms=rms_v[m].copy(),
+                    n_events=int(n_events[m]),
+                    history=None,
+                    periods_done=int(per[m]),
+                    n_events_analysed=int(counts[m, 0]),
+                    sliding=sliding,
+                    surface_names=names,
+                    switch_range=np.array(srange[m]),
+                )
+            )
+    return results
 
 
 def monodromy(

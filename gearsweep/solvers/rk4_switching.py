@@ -106,6 +106,9 @@ N_TANGENT = 1  # substituted by gearsweep.solvers.codegen
 # The two-trajectory estimate runs in the kernel without tangent vectors only (the others need
 # not compile its second trajectory).
 PAIR_KERNEL = N_TANGENT == 0
+# Lanes of the ensemble kernel (points integrated in lockstep), a compile-time constant chosen
+# per model (Model.lanes()).
+LANES = 16  # substituted by gearsweep.solvers.codegen
 
 # Status codes (gearsweep.solvers.status holds their messages)
 OK = 0
@@ -536,6 +539,80 @@ def _substeps(
     max_switches,
     info,
 ):
+    """:func:`_substeps_body` on copies of (y, V, s, info) and scratch of its own on this
+    function's stack: the arrays a caller passes may alias each other as far as LLVM knows, its
+    own it can keep in registers (1.2× on a step with an event; the same operations, so the
+    same numbers to the last bit). The caller's scratch arrays (g, ge, ...) are not written."""
+    yl = stack_array_1d(DIM)
+    Vl = stack_array_2d(DIM, N_TANGENT)
+    sl = stack_array_1d(N_SWITCH_ALLOC)
+    il = stack_array_1d(2)
+    for i in range(DIM):
+        yl[i] = y[i]
+        for c in range(k):
+            Vl[i, c] = V[i, c]
+    for i in range(N_SWITCH_ALLOC):
+        sl[i] = s[i]
+    il[0] = info[0]
+    il[1] = info[1]
+    events = _substeps_body(
+        yl,
+        Vl,
+        tau0,
+        h,
+        p,
+        sl,
+        stack_array_1d(N_SWITCH_ALLOC),
+        stack_array_1d(N_SWITCH_ALLOC),
+        stack_array_1d(N_SWITCH_ALLOC),
+        stack_array_1d(N_SWITCH_ALLOC),
+        stack_array_2d(3, N_EXCITATION_ALLOC),
+        stack_array_1d(DIM),
+        stack_array_2d(DIM, N_TANGENT),
+        stack_array_2d(4, DIM),
+        stack_array_3d(4, DIM, N_TANGENT),
+        stack_array_1d(DIM),
+        stack_array_2d(DIM, N_TANGENT),
+        stack_array_2d(DIM, DIM),
+        k,
+        max_switches,
+        il,
+    )
+    for i in range(DIM):
+        y[i] = yl[i]
+        for c in range(k):
+            V[i, c] = Vl[i, c]
+    for i in range(N_SWITCH_ALLOC):
+        s[i] = sl[i]
+    info[0] = il[0]
+    info[1] = il[1]
+    return events
+
+
+@kernel_inline
+def _substeps_body(
+    y,
+    V,
+    tau0,
+    h,
+    p,
+    s,
+    g,
+    ge,
+    gend,
+    crossed,
+    ew,
+    ynew,
+    Vnew,
+    wy,
+    wV,
+    ytmp,
+    Vtmp,
+    jac,
+    k,
+    max_switches,
+    info,
+):
     """Advance (y, V) by h from time tau0 through every switching event on the way.
 
     Returns the number of events located, -1 if more than ``max_switches`` occur, -2 if the
@@ -728,6 +805,65 @@ def _step(
         for c in range(k):
             V[i, c] = Vnew[i, c]
     return 0
+
+
+@kernel_inline
+def _track_range(gcur, gp1, gp2, gmin, gmax, n_range):
+    """Fold the switching values ``gcur`` of one analysed step end into the least and greatest
+    values (gmin, gmax), each local extremum refined by the parabola through it and its two
+    neighbours (gp2, gp1: the two step ends before; ``n_range`` step ends seen so far)."""
+    for i in range(N_SWITCH):
+        v = gcur[i]
+        if n_range >= 2:
+            a = gp2[i]
+            b = gp1[i]
+            curv = a - 2.0 * b + v
+            if curv != 0.0 and ((b <= a and b <= v) or (b >= a and b >= v)):
+                vertex = b - (v - a) * (v - a) / (8.0 * curv)
+                gmin[i] = min(gmin[i], vertex)
+                gmax[i] = max(gmax[i], vertex)
+        gmin[i] = min(gmin[i], v)
+        gmax[i] = max(gmax[i], v)
+        gp2[i] = gp1[i]
+        gp1[i] = v
+
+
+@kernel_inline
+def _renormalize(V, k, lsum, analysed, s, y, p, t_surface, rgrad, g):
+    """Modified Gram-Schmidt on the k tangent vectors V (DIM, k) at the end of a period; the
+    logarithms of the norms are added to lsum (k,) in the analysed periods. Returns OK or
+    NONFINITE. ``t_surface`` is the time a sliding surface's gradient is taken at (reseeding)."""
+    for c in range(k):
+        for c2 in range(c):
+            dot = 0.0
+            for i in range(DIM):
+                dot += V[i, c2] * V[i, c]
+            for i in range(DIM):
+                V[i, c] -= dot * V[i, c2]
+        norm = 0.0
+        for i in range(DIM):
+            norm += V[i, c] * V[i, c]
+        norm = math.sqrt(norm)
+        if not math.isfinite(norm):
+            return NONFINITE
+        if HAS_JUMP and norm < 1e-280:
+            # a sliding motion collapsed this direction (rank of V below k): its exponent is
+            # −∞; go on with a unit vector orthogonal to the others (and, still sliding, to
+            # the surface's normal), or 0 if there is none
+            slide = _sliding_surface(s)
+            if slide >= 0:
+                _surface_gradient(t_surface, y, p, slide, rgrad, g)
+            _reseed(V, c, rgrad, slide >= 0)
+            if analysed:
+                lsum[c] = -np.inf
+            continue
+        if norm == 0.0:
+            return NONFINITE
+        for i in range(DIM):
+            V[i, c] /= norm
+        if analysed:
+            lsum[c] += math.log(norm)
+    return OK
 
 
 @njit(cache=True)
@@ -1047,20 +1183,7 @@ def _periods(
                 n_events_pair += ev
             if analysed and N_SWITCH > 0:
                 switching(tau + h, y, p, gcur)
-                for i in range(N_SWITCH):
-                    v = gcur[i]
-                    if n_range >= 2:
-                        a = gp2[i]
-                        b = gp1[i]
-                        curv = a - 2.0 * b + v
-                        if curv != 0.0 and ((b <= a and b <= v) or (b >= a and b >= v)):
-                            vertex = b - (v - a) * (v - a) / (8.0 * curv)
-                            gmin[i] = min(gmin[i], vertex)
-                            gmax[i] = max(gmax[i], vertex)
-                    gmin[i] = min(gmin[i], v)
-                    gmax[i] = max(gmax[i], v)
-                    gp2[i] = gp1[i]
-                    gp1[i] = v
+                _track_range(gcur, gp1, gp2, gmin, gmax, n_range)
                 n_range += 1
             if analysed:
                 if want_rms:
@@ -1102,38 +1225,8 @@ def _periods(
                 poincare[n_poincare, i] = obs[obs_index[i]]
             n_poincare += 1
         if renormalize and k > 0:
-            for c in range(k):
-                for c2 in range(c):
-                    dot = 0.0
-                    for i in range(DIM):
-                        dot += V[i, c2] * V[i, c]
-                    for i in range(DIM):
-                        V[i, c] -= dot * V[i, c2]
-                norm = 0.0
-                for i in range(DIM):
-                    norm += V[i, c] * V[i, c]
-                norm = math.sqrt(norm)
-                if not math.isfinite(norm):
-                    status = NONFINITE
-                    break
-                if HAS_JUMP and norm < 1e-280:
-                    # a sliding motion collapsed this direction (rank of V below k): its
-                    # exponent is −∞; go on with a unit vector orthogonal to the others (and,
-                    # still sliding, to the surface's normal), or 0 if there is none
-                    slide = _sliding_surface(s)
-                    if slide >= 0:
-                        _surface_gradient(t_end if not periodic else 0.0, y, p, slide, rgrad, g)
-                    _reseed(V, c, rgrad, slide >= 0)
-                    if analysed:
-                        lsum[c] = -np.inf
-                    continue
-                if norm == 0.0:
-                    status = NONFINITE
-                    break
-                for i in range(DIM):
-                    V[i, c] /= norm
-                if analysed:
-                    lsum[c] += math.log(norm)
+            t_surface = t_end if not periodic else 0.0
+            status = _renormalize(V, k, lsum, analysed, s, y, p, t_surface, rgrad, g)
             if status != OK:
                 break
         if PAIR_KERNEL and pair:
@@ -1177,3 +1270,503 @@ def _periods(
             for i in range(n_out):
                 rms[i] = np.nan
     return status, n_poincare, n_events, n_hist, per
+
+
+# --------------------------------------------------------------------------- ensemble kernel
+#
+# LANES points in lockstep (Issue 12). Every array of the lanes has the lane as its last axis
+# (structure of arrays): the trial RK4 step of all lanes is one loop over the lanes per stage,
+# the model's functions called on the lane's column (``Y[:, m]``), so that consecutive lanes
+# are consecutive in memory and LLVM turns the loop into SIMD code, the branch signs becoming
+# selects. The arithmetic of a lane is the scalar kernel's, operation for operation (the same
+# model functions, the same RK4 expressions, no fast-math), so a lane whose steps cross no
+# surface gives the scalar kernel's numbers bitwise. A lane whose switching functions changed
+# sign over its trial step (or that slides on a surface) is redone by the scalar
+# :func:`_substeps` on a copy of its state, then rejoins the block: the same code as the
+# scalar kernel, so those lanes agree bitwise too. The per-step analyses (switching range,
+# RMS) and the end-of-period work (checks, Poincaré sample, Gram-Schmidt) run per lane through
+# the scalar kernel's helpers. A lane that fails keeps its status and state and is skipped
+# from then on; the others go on.
+
+
+@kernel_inline
+def _lanes_field(m, Y, V, E, P, S, DY, DV, JAC, k):
+    """DY = f(Y), DV = J(Y) V of lane m (the non-sliding field on its branch S[:, m])."""
+    rhs(Y[:, m], E[:, m], P[:, m], S[:, m], DY[:, m])
+    if k > 0:
+        if HAS_JACOBIAN:
+            jacobian(Y[:, m], E[:, m], P[:, m], S[:, m], JAC[:, :, m])
+        else:
+            _fd_jacobian(0.0, Y[:, m], E[:, m], P[:, m], S[:, m], JAC[:, :, m])
+        for j in range(k):
+            for i in range(DIM):
+                acc = 0.0
+                for q in range(DIM):
+                    acc += JAC[i, q, m] * V[q, j, m]
+                DV[i, j, m] = acc
+
+
+@kernel_inline
+def _lanes_rk4(
+    Y, V, H, HH, H6, E1, E2, E3, P, S, YN, VN, W0, W1, W2, W3, D0, D1, D2, D3, YT, VT, JAC, k
+):
+    """The trial RK4 step of every lane: :func:`_rk4` with the lane as the loop of each stage
+    (H, HH, H6: h, h/2, h/6 per lane)."""
+    for m in range(LANES):
+        _lanes_field(m, Y, V, E1, P, S, W0, D0, JAC, k)
+        for i in range(DIM):
+            YT[i, m] = Y[i, m] + HH[m] * W0[i, m]
+            for j in range(k):
+                VT[i, j, m] = V[i, j, m] + HH[m] * D0[i, j, m]
+    for m in range(LANES):
+        _lanes_field(m, YT, VT, E2, P, S, W1, D1, JAC, k)
+        for i in range(DIM):
+            YT[i, m] = Y[i, m] + HH[m] * W1[i, m]
+            for j in range(k):
+                VT[i, j, m] = V[i, j, m] + HH[m] * D1[i, j, m]
+    for m in range(LANES):
+        _lanes_field(m, YT, VT, E2, P, S, W2, D2, JAC, k)
+        for i in range(DIM):
+            YT[i, m] = Y[i, m] + H[m] * W2[i, m]
+            for j in range(k):
+                VT[i, j, m] = V[i, j, m] + H[m] * D2[i, j, m]
+    for m in range(LANES):
+        _lanes_field(m, YT, VT, E3, P, S, W3, D3, JAC, k)
+        for i in range(DIM):
+            YN[i, m] = Y[i, m] + H6[m] * (W0[i, m] + 2.0 * (W1[i, m] + W2[i, m]) + W3[i, m])
+            for j in range(k):
+                VN[i, j, m] = V[i, j, m] + H6[m] * (
+                    D0[i, j, m] + 2.0 * (D1[i, j, m] + D2[i, j, m]) + D3[i, j, m]
+                )
+
+
+@njit(cache=True)
+def integrate_ensemble(
+    Y0,
+    V0,
+    PR,
+    period,
+    periodic,
+    steps_per_period,
+    transient_periods,
+    periods,
+    max_switches,
+    obs_index,
+    max_poincare,
+    want_rms,
+    runaway_limit,
+    active,
+):
+    """Integrate LANES points in lockstep: :func:`integrate_point` for each lane, with the
+    switching events located, the tangent vectors renormalized every period, no time history
+    and no second trajectory.
+
+    Parameters
+    ----------
+    Y0 : (LANES, dim) initial states at τ = 0
+    V0 : (DIM, N_TANGENT) initial tangent vectors, the same for every lane
+    PR : (LANES, n_p) packed model parameters, one row per lane
+    period : (LANES,) forcing period of each lane (dimensionless time)
+    periodic : the excitation of every lane is periodic with its period
+    steps_per_period, transient_periods, periods, max_switches, obs_index, max_poincare,
+    want_rms, runaway_limit : as in :func:`integrate_point` (shared by the lanes)
+    active : (LANES,) bool, lanes to integrate (the others fill a partial block; their
+        outputs are NaN, status OK, nothing done)
+
+    Returns
+    -------
+    status (LANES,), y (LANES, dim), V (LANES, DIM, N_TANGENT), lyapunov (LANES, N_TANGENT),
+    poincare (LANES, max_poincare, n_obs_out), n_poincare (LANES,), rms (LANES, n_obs_out),
+    n_events (LANES,), periods_done (LANES,), counts (LANES, 2), info (LANES, 2),
+    switch_range (LANES, N_SWITCH, 2): each as :func:`integrate_point` returns it for the lane.
+    """
+    n_out = obs_index.shape[0]
+    n_p = PR.shape[1]
+    PT = np.empty((n_p, LANES))
+    for m in range(LANES):
+        for i in range(n_p):
+            PT[i, m] = PR[m, i]
+    status = np.zeros(LANES, np.int64)
+    Y = np.empty((DIM, LANES))
+    V = np.empty((DIM, N_TANGENT, LANES))
+    for m in range(LANES):
+        for i in range(DIM):
+            Y[i, m] = Y0[m, i]
+            for c in range(N_TANGENT):
+                V[i, c, m] = V0[i, c]
+    poincare = np.full((LANES, max_poincare, n_out), np.nan)
+    rms = np.zeros((LANES, n_out))
+    lyap = np.full((LANES, N_TANGENT), np.nan)
+    n_poincare = np.zeros(LANES, np.int64)
+    n_events = np.zeros(LANES, np.int64)
+    per_done = np.zeros(LANES, np.int64)
+    counts = np.zeros((LANES, 2), np.int64)
+    info = np.full((LANES, 2), np.nan)
+    grange = np.full((LANES, N_SWITCH_ALLOC, 2), np.nan)
+    n = steps_per_period
+    table = np.empty((2 * n + 1 if periodic else 1, N_EXCITATION_ALLOC, LANES))
+    obs = np.empty(N_OBSERVABLES)
+    _ensemble_periods(
+        Y,
+        V,
+        PR,
+        PT,
+        period,
+        periodic,
+        n,
+        transient_periods,
+        periods,
+        max_switches,
+        obs_index,
+        want_rms,
+        runaway_limit,
+        active,
+        table,
+        obs,
+        status,
+        poincare,
+        n_poincare,
+        rms,
+        lyap,
+        n_events,
+        per_done,
+        counts,
+        info,
+        grange,
+    )
+    y_out = np.empty((LANES, DIM))
+    V_out = np.empty((LANES, DIM, N_TANGENT))
+    for m in range(LANES):
+        for i in range(DIM):
+            y_out[m, i] = Y[i, m]
+            for c in range(N_TANGENT):
+                V_out[m, i, c] = V[i, c, m]
+    return (
+        status,
+        y_out,
+        V_out,
+        lyap,
+        poincare,
+        n_poincare,
+        rms,
+        n_events,
+        per_done,
+        counts,
+        info,
+        grange[:, :N_SWITCH],
+    )
+
+
+@kernel_function
+def _ensemble_periods(
+    Y_io,
+    V_io,
+    PR,
+    PT,
+    period,
+    periodic,
+    n,
+    transient_periods,
+    periods,
+    max_switches,
+    obs_index,
+    want_rms,
+    runaway_limit,
+    active,
+    table,
+    obs,
+    status,
+    poincare,
+    n_poincare,
+    rms,
+    lyap,
+    n_events,
+    per_done,
+    counts,
+    info_out,
+    grange,
+):
+    """The time loop of :func:`integrate_ensemble` (the lanes' state on the stack, as in
+    :func:`_periods`)."""
+    k = N_TANGENT
+    Y = stack_array_2d(DIM, LANES)
+    V = stack_array_3d(DIM, N_TANGENT, LANES)
+    for i in range(DIM):
+        for m in range(LANES):
+            Y[i, m] = Y_io[i, m]
+            for c in range(k):
+                V[i, c, m] = V_io[i, c, m]
+    YN = stack_array_2d(DIM, LANES)
+    VN = stack_array_3d(DIM, N_TANGENT, LANES)
+    YT = stack_array_2d(DIM, LANES)
+    VT = stack_array_3d(DIM, N_TANGENT, LANES)
+    W0 = stack_array_2d(DIM, LANES)
+    W1 = stack_array_2d(DIM, LANES)
+    W2 = stack_array_2d(DIM, LANES)
+    W3 = stack_array_2d(DIM, LANES)
+    D0 = stack_array_3d(DIM, N_TANGENT, LANES)
+    D1 = stack_array_3d(DIM, N_TANGENT, LANES)
+    D2 = stack_array_3d(DIM, N_TANGENT, LANES)
+    D3 = stack_array_3d(DIM, N_TANGENT, LANES)
+    JAC = stack_array_3d(DIM, DIM, LANES)
+    S = stack_array_2d(N_SWITCH_ALLOC, LANES)
+    ES = stack_array_3d(3, N_EXCITATION_ALLOC, LANES)
+    H = stack_array_1d(LANES)
+    HH = stack_array_1d(LANES)
+    H6 = stack_array_1d(LANES)
+    LSUM = stack_array_2d(N_TANGENT, LANES)
+    GP1 = stack_array_2d(N_SWITCH_ALLOC, LANES)
+    GP2 = stack_array_2d(N_SWITCH_ALLOC, LANES)
+    GMIN = stack_array_2d(N_SWITCH_ALLOC, LANES)
+    GMAX = stack_array_2d(N_SWITCH_ALLOC, LANES)
+    NRANGE = stack_array_1d(LANES)  # analysed step ends folded into GMIN, GMAX
+    # one lane's scratch for the scalar code (sub-steps, renormalization)
+    y = stack_array_1d(DIM)
+    Vl = stack_array_2d(DIM, N_TANGENT)
+    s = stack_array_1d(N_SWITCH_ALLOC)
+    g = stack_array_1d(N_SWITCH_ALLOC)
+    ge = stack_array_1d(N_SWITCH_ALLOC)
+    gend = stack_array_1d(N_SWITCH_ALLOC)
+    crossed = stack_array_1d(N_SWITCH_ALLOC)
+    ynew = stack_array_1d(DIM)
+    Vnew = stack_array_2d(DIM, N_TANGENT)
+    wy = stack_array_2d(4, DIM)
+    wV = stack_array_3d(4, DIM, N_TANGENT)
+    ytmp = stack_array_1d(DIM)
+    Vtmp = stack_array_2d(DIM, N_TANGENT)
+    jac = stack_array_2d(DIM, DIM)
+    ew = stack_array_2d(3, N_EXCITATION_ALLOC)
+    info = stack_array_1d(2)
+    lsum = stack_array_1d(N_TANGENT)
+    rgrad = stack_array_1d(GRAD_LEN)
+    gcur = stack_array_1d(N_SWITCH_ALLOC)
+    n_out = obs_index.shape[0]
+    max_poincare = poincare.shape[1]
+    live = stack_array_1d(LANES)  # 1.0 while a lane is integrated
+    for m in range(LANES):
+        live[m] = 1.0 if active[m] else 0.0
+        h = period[m] / n
+        H[m] = h
+        HH[m] = 0.5 * h
+        H6[m] = h / 6.0
+        NRANGE[m] = 0.0
+        for c in range(k):
+            LSUM[c, m] = 0.0
+        for i in range(N_SWITCH):
+            GMIN[i, m] = np.inf
+            GMAX[i, m] = -np.inf
+            GP1[i, m] = 0.0
+            GP2[i, m] = 0.0
+        if periodic:
+            for j in range(2 * n + 1):
+                excitation(0.5 * h * j, PR[m], ES[0, :, m])
+                for i in range(N_EXCITATION_ALLOC):
+                    table[j, i, m] = ES[0, i, m]
+        for i in range(DIM):
+            y[i] = Y[i, m]
+        switching(0.0, y, PR[m], g)
+        for i in range(N_SWITCH):
+            S[i, m] = 1.0 if g[i] >= 0.0 else -1.0
+    for m in range(LANES):
+        if not active[m]:  # a filler lane repeats lane 0's point (finite arithmetic)
+            for i in range(DIM):
+                Y[i, m] = Y[i, 0]
+            for i in range(N_SWITCH):
+                S[i, m] = S[i, 0]
+
+    total = transient_periods + periods
+    first_sample = total - min(max_poincare, periods)
+    n_live = 0
+    for m in range(LANES):
+        if live[m] > 0.0:
+            n_live += 1
+    per = 0
+    while per < total and n_live > 0:
+        analysed = per >= transient_periods
+        for j in range(n):
+            if periodic:
+                E1 = table[2 * j]
+                E2 = table[2 * j + 1]
+                E3 = table[2 * j + 2]
+            else:
+                for m in range(LANES):
+                    h = H[m]
+                    tau_base = per * period[m]
+                    excitation(tau_base + j * h, PR[m], ES[0, :, m])
+                    excitation(tau_base + (j + 0.5) * h, PR[m], ES[1, :, m])
+                    excitation(tau_base + (j + 1) * h, PR[m], ES[2, :, m])
+                E1 = ES[0]
+                E2 = ES[1]
+                E3 = ES[2]
+            _lanes_rk4(
+                Y,
+                V,
+                H,
+                HH,
+                H6,
+                E1,
+                E2,
+                E3,
+                PT,
+                S,
+                YN,
+                VN,
+                W0,
+                W1,
+                W2,
+                W3,
+                D0,
+                D1,
+                D2,
+                D3,
+                YT,
+                VT,
+                JAC,
+                k,
+            )
+            for m in range(LANES):
+                if live[m] == 0.0:
+                    continue
+                h = H[m]
+                tau_base = 0.0 if periodic else per * period[m]
+                tau = tau_base + j * h
+                p = PR[m]
+                for i in range(DIM):
+                    ynew[i] = YN[i, m]
+                for i in range(N_SWITCH):
+                    s[i] = S[i, m]
+                switching(tau + h, ynew, p, ge)
+                if _crossed(ge, s) or _sliding_surface(s) >= 0:
+                    for i in range(DIM):
+                        y[i] = Y[i, m]
+                        for c in range(k):
+                            Vl[i, c] = V[i, c, m]
+                    ev = _substeps(
+                        y,
+                        Vl,
+                        tau,
+                        h,
+                        p,
+                        s,
+                        g,
+                        ge,
+                        gend,
+                        crossed,
+                        ew,
+                        ynew,
+                        Vnew,
+                        wy,
+                        wV,
+                        ytmp,
+                        Vtmp,
+                        jac,
+                        k,
+                        max_switches,
+                        info,
+                    )
+                    for i in range(DIM):
+                        Y[i, m] = y[i]
+                        for c in range(k):
+                            V[i, c, m] = Vl[i, c]
+                    for i in range(N_SWITCH):
+                        S[i, m] = s[i]
+                    if ev < 0:
+                        status[m] = SWITCH_LIMIT if ev == -1 else SLIDING
+                        if ev != -1:
+                            info_out[m, 0] = info[0]
+                            info_out[m, 1] = info[1] + (per * period[m] if periodic else 0.0)
+                        live[m] = 0.0
+                        n_live -= 1
+                        per_done[m] = per
+                        continue
+                    n_events[m] += ev
+                    if analysed:
+                        counts[m, 0] += ev
+                else:
+                    for i in range(DIM):
+                        Y[i, m] = YN[i, m]
+                        for c in range(k):
+                            V[i, c, m] = VN[i, c, m]
+                if analysed and N_SWITCH > 0:
+                    for i in range(DIM):
+                        y[i] = Y[i, m]
+                    switching(tau + h, y, p, gcur)
+                    n_range = int(NRANGE[m])
+                    _track_range(gcur, GP1[:, m], GP2[:, m], GMIN[:, m], GMAX[:, m], n_range)
+                    NRANGE[m] += 1.0
+                if analysed and want_rms:
+                    for i in range(DIM):
+                        y[i] = Y[i, m]
+                    observables(tau_base + (j + 1) * h, y, E3[:, m], p, obs)
+                    for i in range(n_out):
+                        rms[m, i] += obs[obs_index[i]] ** 2
+        # End of a forcing period, per lane: checks, Poincaré sample, renormalization.
+        for m in range(LANES):
+            if live[m] == 0.0:
+                continue
+            p = PR[m]
+            bad = OK
+            for i in range(DIM):
+                y[i] = Y[i, m]
+                if not math.isfinite(y[i]):
+                    bad = NONFINITE
+                elif abs(y[i]) > runaway_limit:
+                    bad = RUNAWAY
+            if bad == OK:
+                t_end = (0.0 if periodic else per * period[m]) + n * H[m]
+                if per >= first_sample:
+                    if periodic:
+                        observables(t_end, y, table[2 * n, :, m], p, obs)
+                    else:
+                        observables(t_end, y, ES[2, :, m], p, obs)
+                    for i in range(n_out):
+                        poincare[m, n_poincare[m], i] = obs[obs_index[i]]
+                    n_poincare[m] += 1
+                if k > 0:
+                    for i in range(DIM):
+                        for c in range(k):
+                            Vl[i, c] = V[i, c, m]
+                    for c in range(k):
+                        lsum[c] = LSUM[c, m]
+                    for i in range(N_SWITCH):
+                        s[i] = S[i, m]
+                    t_surface = t_end if not periodic else 0.0
+                    bad = _renormalize(Vl, k, lsum, analysed, s, y, p, t_surface, rgrad, g)
+                    for i in range(DIM):
+                        for c in range(k):
+                            V[i, c, m] = Vl[i, c]
+                    for c in range(k):
+                        LSUM[c, m] = lsum[c]
+            if bad != OK:
+                status[m] = bad
+                live[m] = 0.0
+                n_live -= 1
+                per_done[m] = per
+        per += 1
+
+    t_analysed_periods = periods
+    for m in range(LANES):
+        for i in range(DIM):
+            Y_io[i, m] = Y[i, m]
+            for c in range(k):
+                V_io[i, c, m] = V[i, c, m]
+        if not active[m]:
+            for i in range(DIM):
+                Y_io[i, m] = np.nan
+            continue
+        if live[m] > 0.0:
+            per_done[m] = per
+        if NRANGE[m] > 0.0:
+            for i in range(N_SWITCH):
+                grange[m, i, 0] = GMIN[i, m]
+                grange[m, i, 1] = GMAX[i, m]
+        if status[m] == OK:
+            t_analysed = t_analysed_periods * period[m]
+            for c in range(k):
+                lyap[m, c] = LSUM[c, m] / t_analysed
+            if want_rms:
+                for i in range(n_out):
+                    rms[m, i] = math.sqrt(rms[m, i] / (periods * n))
+            else:
+                for i in range(n_out):
+                    rms[m, i] = np.nan
