@@ -1340,6 +1340,19 @@ def _lanes_rk4(
                 )
 
 
+@kernel_inline
+def _lane_snapshot(m, n_range, GMIN, GMAX, RMS2, obs_index, grange, rms):
+    """Lane m's switching range and its sums of squares of the selected observables into the
+    outputs, as the scalar kernel leaves them when the point stops here (the lockstep loops go
+    on writing the lane's work arrays afterwards)."""
+    if n_range > 0:
+        for i in range(N_SWITCH):
+            grange[m, i, 0] = GMIN[i, m]
+            grange[m, i, 1] = GMAX[i, m]
+    for i in range(obs_index.shape[0]):
+        rms[m, i] = RMS2[obs_index[i], m]
+
+
 @njit(cache=True)
 def integrate_ensemble(
     Y0,
@@ -1519,7 +1532,13 @@ def _ensemble_periods(
     GP2 = stack_array_2d(N_SWITCH_ALLOC, LANES)
     GMIN = stack_array_2d(N_SWITCH_ALLOC, LANES)
     GMAX = stack_array_2d(N_SWITCH_ALLOC, LANES)
-    NRANGE = stack_array_1d(LANES)  # analysed step ends folded into GMIN, GMAX
+    TAU = stack_array_1d(LANES)  # the step's start time per lane
+    TEND = stack_array_1d(LANES)  # and its end, as the scalar kernel writes it
+    CROSS = stack_array_1d(LANES)  # 0: the trial stands, 1: redo it in sub-steps, 2: idle
+    GE = stack_array_2d(N_SWITCH_ALLOC, LANES)
+    GC = stack_array_2d(N_SWITCH_ALLOC, LANES)
+    OBS = stack_array_2d(N_OBSERVABLES, LANES)
+    RMS2 = stack_array_2d(N_OBSERVABLES, LANES)  # sums of squares of every observable
     # one lane's scratch for the scalar code (sub-steps, renormalization)
     y = stack_array_1d(DIM)
     Vl = stack_array_2d(DIM, N_TANGENT)
@@ -1539,7 +1558,6 @@ def _ensemble_periods(
     info = stack_array_1d(2)
     lsum = stack_array_1d(N_TANGENT)
     rgrad = stack_array_1d(GRAD_LEN)
-    gcur = stack_array_1d(N_SWITCH_ALLOC)
     n_out = obs_index.shape[0]
     max_poincare = poincare.shape[1]
     live = stack_array_1d(LANES)  # 1.0 while a lane is integrated
@@ -1549,7 +1567,8 @@ def _ensemble_periods(
         H[m] = h
         HH[m] = 0.5 * h
         H6[m] = h / 6.0
-        NRANGE[m] = 0.0
+        for q in range(N_OBSERVABLES):
+            RMS2[q, m] = 0.0
         for c in range(k):
             LSUM[c, m] = 0.0
         for i in range(N_SWITCH):
@@ -1580,6 +1599,7 @@ def _ensemble_periods(
     for m in range(LANES):
         if live[m] > 0.0:
             n_live += 1
+    n_range = 0  # analysed step ends folded into GMIN, GMAX (the same for every live lane)
     per = 0
     while per < total and n_live > 0:
         analysed = per >= transient_periods
@@ -1624,82 +1644,90 @@ def _ensemble_periods(
                 JAC,
                 k,
             )
+            # in lockstep: the switching functions at the trial's end, the lanes that crossed
             for m in range(LANES):
-                if live[m] == 0.0:
-                    continue
-                h = H[m]
                 tau_base = 0.0 if periodic else per * period[m]
-                tau = tau_base + j * h
-                p = PR[m]
+                TAU[m] = tau_base + j * H[m]
+                TEND[m] = tau_base + (j + 1) * H[m]
+                switching(TAU[m] + H[m], YN[:, m], PT[:, m], GE[:, m])
+                flag = 0.0
+                for i in range(N_SWITCH):
+                    sv = S[i, m]
+                    if sv != 0.0 and (GE[i, m] >= 0.0) != (sv > 0.0):
+                        flag = 1.0
+                    if HAS_JUMP and sv == 0.0:  # sliding: the sub-steps watch its end
+                        flag = 1.0
+                CROSS[m] = flag if live[m] > 0.0 else 2.0
+            for i in range(DIM):  # the trial stands where nothing crossed
+                for m in range(LANES):
+                    if CROSS[m] == 0.0:
+                        Y[i, m] = YN[i, m]
+                for c in range(k):
+                    for m in range(LANES):
+                        if CROSS[m] == 0.0:
+                            V[i, c, m] = VN[i, c, m]
+            for m in range(LANES):  # the others through the scalar sub-steps, one at a time
+                if CROSS[m] != 1.0:
+                    continue
                 for i in range(DIM):
-                    ynew[i] = YN[i, m]
+                    y[i] = Y[i, m]
+                    for c in range(k):
+                        Vl[i, c] = V[i, c, m]
                 for i in range(N_SWITCH):
                     s[i] = S[i, m]
-                switching(tau + h, ynew, p, ge)
-                if _crossed(ge, s) or _sliding_surface(s) >= 0:
-                    for i in range(DIM):
-                        y[i] = Y[i, m]
-                        for c in range(k):
-                            Vl[i, c] = V[i, c, m]
-                    ev = _substeps(
-                        y,
-                        Vl,
-                        tau,
-                        h,
-                        p,
-                        s,
-                        g,
-                        ge,
-                        gend,
-                        crossed,
-                        ew,
-                        ynew,
-                        Vnew,
-                        wy,
-                        wV,
-                        ytmp,
-                        Vtmp,
-                        jac,
-                        k,
-                        max_switches,
-                        info,
-                    )
-                    for i in range(DIM):
-                        Y[i, m] = y[i]
-                        for c in range(k):
-                            V[i, c, m] = Vl[i, c]
-                    for i in range(N_SWITCH):
-                        S[i, m] = s[i]
-                    if ev < 0:
-                        status[m] = SWITCH_LIMIT if ev == -1 else SLIDING
-                        if ev != -1:
-                            info_out[m, 0] = info[0]
-                            info_out[m, 1] = info[1] + (per * period[m] if periodic else 0.0)
-                        live[m] = 0.0
-                        n_live -= 1
-                        per_done[m] = per
-                        continue
-                    n_events[m] += ev
-                    if analysed:
-                        counts[m, 0] += ev
-                else:
-                    for i in range(DIM):
-                        Y[i, m] = YN[i, m]
-                        for c in range(k):
-                            V[i, c, m] = VN[i, c, m]
-                if analysed and N_SWITCH > 0:
-                    for i in range(DIM):
-                        y[i] = Y[i, m]
-                    switching(tau + h, y, p, gcur)
-                    n_range = int(NRANGE[m])
-                    _track_range(gcur, GP1[:, m], GP2[:, m], GMIN[:, m], GMAX[:, m], n_range)
-                    NRANGE[m] += 1.0
-                if analysed and want_rms:
-                    for i in range(DIM):
-                        y[i] = Y[i, m]
-                    observables(tau_base + (j + 1) * h, y, E3[:, m], p, obs)
-                    for i in range(n_out):
-                        rms[m, i] += obs[obs_index[i]] ** 2
+                ev = _substeps(
+                    y,
+                    Vl,
+                    TAU[m],
+                    H[m],
+                    PR[m],
+                    s,
+                    g,
+                    ge,
+                    gend,
+                    crossed,
+                    ew,
+                    ynew,
+                    Vnew,
+                    wy,
+                    wV,
+                    ytmp,
+                    Vtmp,
+                    jac,
+                    k,
+                    max_switches,
+                    info,
+                )
+                for i in range(DIM):
+                    Y[i, m] = y[i]
+                    for c in range(k):
+                        V[i, c, m] = Vl[i, c]
+                for i in range(N_SWITCH):
+                    S[i, m] = s[i]
+                if ev < 0:
+                    status[m] = SWITCH_LIMIT if ev == -1 else SLIDING
+                    if ev != -1:
+                        info_out[m, 0] = info[0]
+                        info_out[m, 1] = info[1] + (per * period[m] if periodic else 0.0)
+                    live[m] = 0.0
+                    n_live -= 1
+                    per_done[m] = per
+                    _lane_snapshot(m, n_range, GMIN, GMAX, RMS2, obs_index, grange, rms)
+                    continue
+                n_events[m] += ev
+                if analysed:
+                    counts[m, 0] += ev
+            if analysed and N_SWITCH > 0:
+                for m in range(LANES):
+                    switching(TAU[m] + H[m], Y[:, m], PT[:, m], GC[:, m])
+                    _track_range(GC[:, m], GP1[:, m], GP2[:, m], GMIN[:, m], GMAX[:, m], n_range)
+            if analysed and want_rms:
+                for m in range(LANES):
+                    observables(TEND[m], Y[:, m], E3[:, m], PT[:, m], OBS[:, m])
+                    for q in range(N_OBSERVABLES):
+                        RMS2[q, m] += OBS[q, m] ** 2
+            if analysed:
+                n_range += 1
         # End of a forcing period, per lane: checks, Poincaré sample, renormalization.
         for m in range(LANES):
             if live[m] == 0.0:
@@ -1742,6 +1770,7 @@ def _ensemble_periods(
                 live[m] = 0.0
                 n_live -= 1
                 per_done[m] = per
+                _lane_snapshot(m, n_range, GMIN, GMAX, RMS2, obs_index, grange, rms)
         per += 1
 
     t_analysed_periods = periods
@@ -1754,19 +1783,12 @@ def _ensemble_periods(
             for i in range(DIM):
                 Y_io[i, m] = np.nan
             continue
-        if live[m] > 0.0:
-            per_done[m] = per
-        if NRANGE[m] > 0.0:
-            for i in range(N_SWITCH):
-                grange[m, i, 0] = GMIN[i, m]
-                grange[m, i, 1] = GMAX[i, m]
-        if status[m] == OK:
-            t_analysed = t_analysed_periods * period[m]
-            for c in range(k):
-                lyap[m, c] = LSUM[c, m] / t_analysed
-            if want_rms:
-                for i in range(n_out):
-                    rms[m, i] = math.sqrt(rms[m, i] / (periods * n))
-            else:
-                for i in range(n_out):
-                    rms[m, i] = np.nan
+        if live[m] == 0.0:
+            continue  # failed: its outputs were kept when it stopped (_lane_snapshot)
+        per_done[m] = per
+        _lane_snapshot(m, n_range, GMIN, GMAX, RMS2, obs_index, grange, rms)
+        t_analysed = t_analysed_periods * period[m]
+        for c in range(k):
+            lyap[m, c] = LSUM[c, m] / t_analysed
+        for i in range(n_out):
+            rms[m, i] = math.sqrt(rms[m, i] / (periods * n)) if want_rms else np.nan
