@@ -33,7 +33,7 @@ from gearsweep.solvers.point import initial_tangents, integrate, integrate_ensem
 
 WIDTHS = (8, 16, 32, 64)
 SWEEPS = {"b 0.2-1.95": (0.2, 1.95), "b 1.85-1.95 (kinks)": (1.85, 1.95)}
-MULTI = ("spur_3dof", "sbg_8dof", "straight_bevel_7dof")
+MULTI = ("spur_3dof", "sbg_8dof")
 
 
 def _points(model, lo: float, hi: float, n: int, extra: dict | None = None):
@@ -123,6 +123,8 @@ def main() -> int:
     short = dict(steps_per_period=128, transient_periods=50, periods=100, exponents=1)
     for name in MULTI:
         model = get_model(name)
+        if model.lanes() < 2:  # not in lockstep under `auto`: measured at 8 lanes
+            model = dataclasses.replace(model, ensemble_lanes=8)
         key = model.scalar_parameter_names()[0]
         d = model.defaults()
         prms = [{**d, key: d[key] * f} for f in np.linspace(0.9, 1.1, model.lanes())]

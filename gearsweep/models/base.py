@@ -293,7 +293,7 @@ class Model:
         for marking harmonics and their combinations on spectra (default: the forcing
         frequency alone, labelled ω)
     ensemble_lanes : points the ensemble kernel integrates in lockstep (0: chosen from
-        ``dim``, see :meth:`lanes`)
+        ``dim``, see :meth:`lanes`; 1: never in lockstep)
     """
 
     name: str
@@ -323,12 +323,13 @@ class Model:
     ensemble_lanes: int = 0
 
     def lanes(self) -> int:
-        """Lanes of the ensemble kernel: ``ensemble_lanes``, else 16 for up to 8 states and 8
-        above (the lanes' work arrays, (dim, dim, lanes) for the Jacobian, stay in the
-        first-level caches; benchmarks/README.md has the measured widths)."""
+        """Lanes of the ensemble kernel: ``ensemble_lanes``, else 16 for up to 8 states and 1
+        (no ensemble: ``solver.ensemble: auto`` integrates one point at a time) above, where
+        lockstep did not pay in the measurements (benchmarks/README.md, "ensemble": 1.8x for
+        sbg_mesh, 1.07x for spur_3dof, 0.83x for sbg_8dof at 8 lanes)."""
         if self.ensemble_lanes > 0:
             return int(self.ensemble_lanes)
-        return 16 if self.dim <= 8 else 8
+        return 16 if self.dim <= 8 else 1
 
     def excitation_order_list(self, params: dict) -> list[tuple[str, float]]:
         """[(label, order)] of the excitation frequencies (see ``excitation_orders``)."""

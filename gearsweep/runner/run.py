@@ -282,6 +282,7 @@ def wants_ensemble(study: Study) -> bool:
     lanes = get_model(study.model.name).lanes()
     return (
         sv.ensemble == "auto"
+        and lanes > 1
         and sv.locate_switching
         and study.analysis.lyapunov.method == "variational"
         and kernel_calls_estimate(study, independent_only=True) >= max(2, lanes // 2)

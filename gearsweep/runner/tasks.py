@@ -282,7 +282,7 @@ def compute_points(
     ``settings`` : (params, solver) per point, in order. Checks for an interrupt between
     blocks."""
     records: list[PointRecord | None] = [None] * len(settings)
-    lanes_ok = ensemble_available(model, study.analysis.lyapunov.exponents)
+    lanes_ok = model.lanes() > 1 and ensemble_available(model, study.analysis.lyapunov.exponents)
     groups: dict[tuple, list[tuple[int, _PointJob]]] = {}
     alone: list[int] = []
     for i, (params, solver) in enumerate(settings):
