@@ -219,18 +219,22 @@ class TaskPool:
             self._run_inline(list(tasks), on_result)
 
     @staticmethod
-    def _run_inline(tasks: list, on_result: OnResult) -> None:
+    def _run_here(task: Any) -> Any:
+        """Run a task in this process: its result, or its ``failed()`` result for a bug."""
+        try:
+            return task.run()
+        except interrupt.Interrupted:
+            raise
+        except Exception as exc:  # noqa: BLE001 - a bug in a task: record, go on
+            return task.failed(f"{type(exc).__name__}: {exc}")
+
+    @classmethod
+    def _run_inline(cls, tasks: list, on_result: OnResult) -> None:
         queue = deque(tasks)
         while queue:
             interrupt.check()
             task = queue.popleft()
-            try:
-                result = task.run()
-            except interrupt.Interrupted:
-                raise
-            except Exception as exc:  # noqa: BLE001 - a bug in a task: record, go on
-                result = task.failed(f"{type(exc).__name__}: {exc}")
-            queue.extend(on_result(task, result) or ())
+            queue.extend(on_result(task, cls._run_here(task)) or ())
 
     def _run_parallel(self, tasks: list, on_result: OnResult) -> None:
         lost_errors = _lost_errors()
@@ -259,13 +263,7 @@ class TaskPool:
             if not done:
                 if self.parent_computes and queue:
                     task = queue.popleft()
-                    try:
-                        result = task.run()
-                    except interrupt.Interrupted:
-                        raise
-                    except Exception as exc:  # noqa: BLE001 - a bug in a task: record, go on
-                        result = task.failed(f"{type(exc).__name__}: {exc}")
-                    follow_ups(task, result)
+                    follow_ups(task, self._run_here(task))
                     continue
                 done, _ = wait(list(pending), timeout=POLL_S, return_when=FIRST_COMPLETED)
             lost = []

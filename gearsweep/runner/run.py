@@ -208,27 +208,12 @@ def warm_up(study: Study) -> float:
     """
     from numba.core.errors import NumbaError
 
-    from gearsweep.solvers.point import integrate
-
     t0 = time.perf_counter()
     model = get_model(study.model.name)
     params = study.model.params.as_dict()
     source = _model_file(model)
     try:
-        integrate(
-            model,
-            model.pack(params),
-            float(model.period(params)),
-            model.periodic_excitation(params),
-            _start_state(study, model, params),
-            steps_per_period=8,
-            transient_periods=0,
-            periods=1,
-            exponents=study.analysis.lyapunov.exponents,
-            rms=False,
-            max_poincare=1,
-            method=study.analysis.lyapunov.method,
-        )
+        _short_run(study, model, params, 8, 0)
     except NumbaError as exc:
         first = str(exc).strip().splitlines()
         detail = " ".join(line.strip() for line in first[:6] if line.strip())
@@ -269,6 +254,27 @@ def warm_up(study: Study) -> float:
     return time.perf_counter() - t0
 
 
+def _short_run(study: Study, model, params: dict, steps: int, transient: int):
+    """One point of ``transient`` + 1 periods at ``steps`` steps per period, the study's own
+    parameters, exponents and method (warm-up and step timing)."""
+    from gearsweep.solvers.point import integrate
+
+    return integrate(
+        model,
+        model.pack(params),
+        float(model.period(params)),
+        model.periodic_excitation(params),
+        _start_state(study, model, params),
+        steps_per_period=steps,
+        transient_periods=transient,
+        periods=1,
+        exponents=study.analysis.lyapunov.exponents,
+        rms=False,
+        max_poincare=1,
+        method=study.analysis.lyapunov.method,
+    )
+
+
 def _start_state(study: Study, model, params: dict):
     init = study.solver.initial_state
     return model.default_initial_state(params) if init is None else init
@@ -289,35 +295,22 @@ def wants_ensemble(study: Study) -> bool:
     )
 
 
-def measure_step_ns(study: Study) -> float:
+def measure_step_ns(study: Study) -> float | None:
     """The cost of one step of the study's scalar kernel on this machine at the study's own
     parameters, ns: the least of three timed runs of two periods (the kernel already loaded by
-    :func:`warm_up`). For the cost model only (worker count, task size)."""
-    from gearsweep.solvers.point import integrate
-
+    :func:`warm_up`; None if it cannot be timed). For the cost model only (worker count,
+    task size)."""
     model = get_model(study.model.name)
     params = study.model.params.as_dict()
-    sv = study.solver_for(params)
-    n = sv.steps_per_period
+    n = study.solver_for(params).steps_per_period
     best = float("inf")
-    y0 = _start_state(study, model, params)
-    for _ in range(3):
-        t0 = time.perf_counter()
-        integrate(
-            model,
-            model.pack(params),
-            float(model.period(params)),
-            model.periodic_excitation(params),
-            y0,
-            steps_per_period=n,
-            transient_periods=1,
-            periods=1,
-            exponents=study.analysis.lyapunov.exponents,
-            rms=False,
-            max_poincare=1,
-            method=study.analysis.lyapunov.method,
-        )
-        best = min(best, time.perf_counter() - t0)
+    try:
+        for _ in range(3):
+            t0 = time.perf_counter()
+            _short_run(study, model, params, n, 1)
+            best = min(best, time.perf_counter() - t0)
+    except Exception:  # noqa: BLE001 - only an estimate: the fixed cost model takes over
+        return None
     return best / (2 * n) * 1e9
 
 
