@@ -48,32 +48,17 @@ def preload_kernels(model_name: str, exponents: int, ensemble: bool) -> int:
     """Load (from numba's cache) the kernels a study's points call, in this process: what a
     worker does first, so that its first task computes at once. Returns the process id."""
     from gearsweep.models import get_model
-    from gearsweep.solvers.codegen import kernel_module
+    from gearsweep.solvers.point import short_run, short_run_lanes
 
     model = get_model(model_name)
-    kern = kernel_module(model, exponents)
-    # numba loads a function's machine code at its first call: one step of each
     params = model.defaults()
-    from gearsweep.solvers.point import integrate, integrate_ensemble
-
-    args = (model.pack(params), float(model.period(params)), model.periodic_excitation(params))
     y0 = model.default_initial_state(params)
-    short = dict(steps_per_period=8, transient_periods=0, periods=1, rms=False, max_poincare=1)
     try:
-        integrate(model, *args, y0, exponents=exponents, **short)
+        short_run(model, params, y0, exponents)
         if ensemble:
-            integrate_ensemble(
-                model,
-                [args[0]] * 2,
-                [args[1]] * 2,
-                args[2],
-                [y0] * 2,
-                exponents=exponents,
-                **short,
-            )
+            short_run_lanes(model, params, y0, exponents)
     except Exception:  # noqa: BLE001 - only a head start: the tasks report real failures
         pass
-    del kern
     return os.getpid()
 
 

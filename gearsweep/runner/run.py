@@ -17,8 +17,6 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 import gearsweep.runner.interrupt as interrupt
 from gearsweep.config import Study, dump_study
 from gearsweep.config.resources import estimate_bytes
@@ -37,7 +35,7 @@ from gearsweep.runner.plan import (
 )
 from gearsweep.runner.pool import RunError, TaskPool, prestart_workers
 from gearsweep.runner.sweep import SweepDriver
-from gearsweep.solvers.point import ensemble_available
+from gearsweep.solvers.point import ensemble_available, short_run, short_run_lanes
 from gearsweep.solvers.status import is_failure
 from gearsweep.store import (
     OutputBusy,
@@ -212,8 +210,11 @@ def warm_up(study: Study) -> float:
     model = get_model(study.model.name)
     params = study.model.params.as_dict()
     source = _model_file(model)
+    k = study.analysis.lyapunov.exponents
     try:
-        _short_run(study, model, params, 8, 0)
+        short_run(
+            model, params, _start_state(study, model, params), k, study.analysis.lyapunov.method
+        )
     except NumbaError as exc:
         first = str(exc).strip().splitlines()
         detail = " ".join(line.strip() for line in first[:6] if line.strip())
@@ -227,22 +228,8 @@ def warm_up(study: Study) -> float:
             f"{type(exc).__name__}: {exc}"
         ) from None
     if wants_ensemble(study):
-        from gearsweep.solvers.point import integrate_ensemble
-
         try:
-            integrate_ensemble(
-                model,
-                [model.pack(params)] * 2,
-                [float(model.period(params))] * 2,
-                model.periodic_excitation(params),
-                [np.asarray(_start_state(study, model, params), float)] * 2,
-                steps_per_period=8,
-                transient_periods=0,
-                periods=1,
-                exponents=study.analysis.lyapunov.exponents,
-                rms=False,
-                max_poincare=1,
-            )
+            short_run_lanes(model, params, _start_state(study, model, params), k)
         except Exception as exc:  # the one-point kernel works: the study runs without lanes
             first = str(exc).strip().splitlines()
             print(
@@ -252,27 +239,6 @@ def warm_up(study: Study) -> float:
                 file=sys.stderr,
             )
     return time.perf_counter() - t0
-
-
-def _short_run(study: Study, model, params: dict, steps: int, transient: int):
-    """One point of ``transient`` + 1 periods at ``steps`` steps per period, the study's own
-    parameters, exponents and method (warm-up and step timing)."""
-    from gearsweep.solvers.point import integrate
-
-    return integrate(
-        model,
-        model.pack(params),
-        float(model.period(params)),
-        model.periodic_excitation(params),
-        _start_state(study, model, params),
-        steps_per_period=steps,
-        transient_periods=transient,
-        periods=1,
-        exponents=study.analysis.lyapunov.exponents,
-        rms=False,
-        max_poincare=1,
-        method=study.analysis.lyapunov.method,
-    )
 
 
 def _start_state(study: Study, model, params: dict):
@@ -307,7 +273,15 @@ def measure_step_ns(study: Study) -> float | None:
     try:
         for _ in range(3):
             t0 = time.perf_counter()
-            _short_run(study, model, params, n, 1)
+            short_run(
+                model,
+                params,
+                _start_state(study, model, params),
+                study.analysis.lyapunov.exponents,
+                study.analysis.lyapunov.method,
+                steps=n,
+                transient=1,
+            )
             best = min(best, time.perf_counter() - t0)
     except Exception:  # noqa: BLE001 - only an estimate: the fixed cost model takes over
         return None

@@ -282,6 +282,50 @@ def integrate_ensemble(
     return results
 
 
+def short_run(
+    model: Model,
+    params: dict,
+    y0: np.ndarray,
+    exponents: int = 1,
+    method: str = "variational",
+    steps: int = 8,
+    transient: int = 0,
+) -> PointResult:
+    """``transient`` + 1 periods at ``steps`` steps per period of the model at ``params`` (a
+    dict): loads, or compiles, the one-point kernel (warm-up) and times a step."""
+    return integrate(
+        model,
+        model.pack(params),
+        float(model.period(params)),
+        model.periodic_excitation(params),
+        y0,
+        steps_per_period=steps,
+        transient_periods=transient,
+        periods=1,
+        exponents=exponents,
+        rms=False,
+        max_poincare=1,
+        method=method,
+    )
+
+
+def short_run_lanes(model: Model, params: dict, y0: np.ndarray, exponents: int = 1) -> None:
+    """One period at 8 steps of two lanes of the ensemble kernel: loads, or compiles, it."""
+    integrate_ensemble(
+        model,
+        [model.pack(params)] * 2,
+        [float(model.period(params))] * 2,
+        model.periodic_excitation(params),
+        [np.asarray(y0, float)] * 2,
+        steps_per_period=8,
+        transient_periods=0,
+        periods=1,
+        exponents=exponents,
+        rms=False,
+        max_poincare=1,
+    )
+
+
 def monodromy(
     model: Model,
     p: np.ndarray,
