@@ -12,6 +12,12 @@ do, is counted apart); and for every (mean, variance) cell whether the quadratur
 and STD[LLE] lie inside the Monte Carlo 99 % interval. E and STD are compared to the resolution
 of a finite-time LLE, 1 / (analysed time), below which two estimates of one exponent cannot
 be told apart; cells outside are listed with both values.
+
+Then the σc²(μ) curve of each study file (its `critical_variance.means`) by the batch criterion,
+on one LLE map: kernel calls beyond the map and wall time of the quadrature roots and of the
+Monte Carlo replicate batches (with the kernel checks of their deciding draws), and, for
+scale, the seed's Monte Carlo bisection of one batch per mean (`any_chaotic`), which would
+cost `replicates` times its calls to give replicates the same way.
 """
 
 from __future__ import annotations
@@ -21,6 +27,8 @@ import dataclasses
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -116,6 +124,60 @@ def bench(config: str, jobs: int) -> None:
     )
 
 
+def sigma_curve(config: str, jobs: int) -> None:
+    """Kernel calls and wall time of the σc²(μ) curve, both methods (see the docstring)."""
+    study = load_study(ROOT / config)
+    spec = study.stochastic
+    if spec is None or spec.critical_variance.means is None:
+        return
+    study = dataclasses.replace(study, sweep=None, points=None)
+    with TaskPool(jobs) as pool:
+        drv = StochasticDriver(pool, study)
+        lo, hi = drv.map_range()
+        t0 = time.perf_counter()
+        m = drv.build_map(lo, hi)
+        t_map = time.perf_counter() - t0
+        map_calls = sum(drv.calls.values())
+        t0 = time.perf_counter()
+        m, sigmas = drv.batch_sigmas(m, lo, hi)
+        t_batch = time.perf_counter() - t0
+        edges, checks = drv.calls.get("sigma_edges", 0), drv.calls.get("sigma_check", 0)
+        timings = {}
+        for method in ("quadrature", "monte_carlo"):
+            drv.methods = (method,)
+            t0 = time.perf_counter()
+            drv._batch_estimates(m, lo, hi)
+            timings[method] = time.perf_counter() - t0
+        children = drv.children()
+        n_cells = len(drv.means) * len(drv.variances)
+        seeds = [children[n_cells + k] for k in range(len(drv.curve_means))]
+        t0 = time.perf_counter()
+        old = drv.monte_carlo_sigma(m, drv.curve_means, seeds, "seed_bisection")
+        t_old = time.perf_counter() - t0
+    c = len(drv.curve_means)
+    k = spec.critical_variance.replicates
+    q = sigmas["quadrature"]
+    mc = sigmas["monte_carlo"]
+    both = [i for i in range(c) if np.isfinite(q[1, i][0]) and np.isfinite(mc[1, i].band).all()]
+    inside = sum(mc[1, i].band[0] <= q[1, i][0] <= mc[1, i].band[1] for i in both)
+    print(f"\n{config}: σc²(μ) curve, {c} means, N = {drv.batch_size}, K = {k}, jobs = {jobs}")
+    print(f"  LLE map: {m.values.size} points, {map_calls} kernel calls, {t_map:.1f} s")
+    print(
+        f"  shared: chaotic edges bisected over the map {edges} calls, deciding draws checked "
+        f"{checks} calls, {t_batch:.1f} s in all (3 rounds at most)"
+    )
+    print(f"  {'method':<34}{'kernel calls':>14}{'wall s':>9}")
+    print(f"  {'quadrature (roots on the map)':<34}{0:>14d}{timings['quadrature']:>9.2f}")
+    print(f"  {'Monte Carlo, K batches on the map':<34}{checks:>14d}{timings['monte_carlo']:>9.2f}")
+    print(
+        f"  {'seed bisection, 1 batch (any_chaotic)':<34}{drv.calls['seed_bisection']:>14d}"
+        f"{t_old:>9.1f}   x K = {k * drv.calls['seed_bisection']} calls for K batches"
+    )
+    print(f"  quadrature σc² inside the Monte Carlo 10-90 % band: {inside}/{len(both)} means")
+    reached = np.isfinite(old)
+    print(f"  seed bisection reached chaos at {int(reached.sum())}/{c} means")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("configs", nargs="*", default=DEFAULT_CONFIGS)
@@ -123,6 +185,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     for config in args.configs:
         bench(config, args.jobs)
+    for config in args.configs:
+        sigma_curve(config, args.jobs)
     return 0
 
 

@@ -54,10 +54,12 @@ stochastic:
   samples: 300                          # N pairs per (μ, σ²), as in the seed
   seed: 20261215
   method: both                          # Monte Carlo (the seed's) and verified quadrature
-  critical_variance:
-    criterion: any_chaotic
-    confidence: 0.95
-    r_tolerance: 1.0e-6                 # quadrature: R above 1e-4 % counts as "first met"
+  critical_variance:                    # σc²(μ): the smallest σ² at which a batch of N pairs
+    criterion: batch_probability        # holds a chaotic pair with probability >= c, by both
+    confidence: 0.5                     # methods: c (the median batch)
+    batch_size: 300                     # N, the seed's batch
+    replicates: 20                      # Monte Carlo batches per mean (σc: their c-quantile)
+    interval_confidence: 0.95           # coverage of every interval (R, E, STD, σc²)
     means: {start: 0.05, stop: 1.75, num: 35}   # the σc²(μ) curve over the stable interval
   quadrature:
     grid_points: 201                    # LLE map before refinement

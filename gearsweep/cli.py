@@ -189,6 +189,7 @@ def _run_summary(study, report) -> str:
         f"\nstochastic `{sto.parameter}` ({sto.distribution}, method {sto.method}): "
         f"critical values {cv}"
     )
+    lines.append(f"  {sto.definition()}")
     for table in (critical_variance_table(sto), stochastic_table(sto)):
         width = max(len(h) for h in table.header) + 1
         lines.append("  " + " ".join(f"{h:>{width}}" for h in table.header))
@@ -490,6 +491,7 @@ TABLE_NAMES = (
     "comparison",
     "stochastic",
     "critical_variance",
+    "critical_curve",
     "critical_values",
     "intervals",
     "indicators",
@@ -553,15 +555,17 @@ def table(store, which, as_csv) -> None:
 @click.option(
     "--max-chaotic",
     type=float,
-    default=1.0,
-    show_default=True,
-    help="Largest acceptable chaotic index R, percent of the batch.",
+    default=None,
+    help="Largest acceptable chaotic index R, percent of the batch (default: the store's "
+    "critical-variance definition, R* = 1 - (1 - c)^(1/N) under batch_probability: a batch "
+    "of N pairs holds a chaotic pair with probability at most c; else 1).",
 )
 @click.option("--csv", "as_csv", is_flag=True, help="Comma-separated values instead of Markdown.")
 def recommend(store, sigma, max_chaotic, as_csv) -> None:
     """Tolerance design from a store: the mean values of the random parameter that keep the
-    chaotic index of a batch with spread σ at or below --max-chaotic (stochastic study), and
-    the stable intervals of each sweep line with their margins to the critical values."""
+    chaotic index of a batch with spread σ at or below --max-chaotic and σc² per mean
+    (stochastic study), and the stable intervals of each sweep line with their margins to
+    the critical values."""
     from gearsweep.recommend import format_tables, recommend_tables
 
     with _open(store) as reader:

@@ -3,9 +3,12 @@
 Which nominal values of the studied parameter keep the motion out of chaos, and by how much:
 
 * a stochastic study (``/stochastic``): for a production spread σ and an accepted chaotic
-  index P (percent of a batch), the intervals of the mean μ with R(μ, σ) <= P, from the
+  index P (percent of a batch; by default the store's critical-variance definition, under
+  ``batch_probability`` R* = 1 − (1 − c)^(1/N): a batch of N pairs holds a chaotic pair with
+  probability at most c), the intervals of the mean μ with R(μ, σ) <= P, from the
   chaotic set of the deterministic LLE map (the quadrature's R), with the distance of each
-  interval end to the nearest chaotic edge in units of σ (table ``admissible_means``);
+  interval end to the nearest chaotic edge in units of σ (table ``admissible_means``), and
+  σc² per mean with its interval (table ``critical_variance``);
 * sweep lines (``/sweep``): the maximal runs of computed, non-chaotic points of each line,
   with the distance of each end to the critical value beyond it (table ``stable_intervals``).
 
@@ -24,7 +27,7 @@ from gearsweep.analysis import stochastic as sto
 from gearsweep.analysis import tolerance as tol
 from gearsweep.records import StochasticRecord
 from gearsweep.store import LineData
-from gearsweep.tables import PENDING, Table, format_table
+from gearsweep.tables import PENDING, Table, critical_variance_table, format_table
 
 __all__ = [
     "admissible_means_table",
@@ -174,8 +177,16 @@ def admissible_means_table(
     else:
         fmt = lambda b, inf: inf if b is None else f"{b:g}"  # noqa: E731
         valid_text = f"valid range [{fmt(bounds[0], '-inf')}, {fmt(bounds[1], 'inf')}]"
+    batch = ""
+    if rec.criterion == "batch_probability" and math.isclose(
+        max_chaotic, default_max_chaotic(rec), rel_tol=1e-12
+    ):
+        batch = (
+            f" (a batch of N = {rec.batch_size} pairs holds a chaotic pair with probability "
+            f"<= c = {rec.batch_confidence:g}, the store's σc² definition)"
+        )
     title = (
-        f"Admissible means of {rec.parameter} {p}: R <= {max_chaotic:g}% of a "
+        f"Admissible means of {rec.parameter} {p}: R <= {max_chaotic:.4g}%{batch} of a "
         f"{rec.distribution.replace('_', ' ')} batch B ~ (μ, σ²); chaotic set from the LLE map "
         f"({m.values.size} points on [{lo:.6g}, {hi:.6g}], {valid_text}): "
         f"{_interval_text(intervals)}; critical values {_values_text(rec.critical_values)}"
@@ -233,7 +244,16 @@ def stable_intervals_table(lines: list[LineData]) -> Table:
     return Table("stable_intervals", title, header, rows)
 
 
-def recommend_tables(reader, sigma: float | None, max_chaotic: float) -> list[Table]:
+def default_max_chaotic(rec: StochasticRecord | None) -> float:
+    """The accepted chaotic index of the store's critical-variance definition, percent: under
+    ``batch_probability`` R* = 1 − (1 − c)^(1/N) (a batch of N pairs holds a chaotic pair
+    with probability c), so that the admissible means at σ = σc(μ) end at μ; otherwise 1 %."""
+    if rec is not None and rec.criterion == "batch_probability" and rec.batch_size >= 1:
+        return 100.0 * rec.batch_level
+    return 1.0
+
+
+def recommend_tables(reader, sigma: float | None, max_chaotic: float | None) -> list[Table]:
     """The tables that answer ``gearsweep recommend`` for one store.
 
     Parameters
@@ -242,24 +262,26 @@ def recommend_tables(reader, sigma: float | None, max_chaotic: float) -> list[Ta
     sigma : production spread σ >= 0 of the parameter (its unit), or None for every
         σ = sqrt(variance) of the stochastic study's variance grid (σ = 0 included: the
         deterministic stable intervals of the map)
-    max_chaotic : P, the largest accepted chaotic index, percent in [0, 100]
+    max_chaotic : P, the largest accepted chaotic index, percent in [0, 100]; None: the
+        store's critical-variance definition (:func:`default_max_chaotic`)
 
     Returns
     -------
-    ``[admissible_means]`` for a stochastic study, ``[stable_intervals]`` for sweep lines,
-    both (in this order) for a store with both
+    ``[admissible_means, critical_variance]`` for a stochastic study (the second: σc² per
+    mean with its interval, the largest spread each nominal value allows),
+    ``[stable_intervals]`` for sweep lines, all (in this order) for a store with both
 
     Raises
     ------
     ValueError : a bad `sigma` or `max_chaotic`; a store with neither a stochastic study with
         an LLE map nor sweep lines (the message says what it lacks)
     """
-    max_chaotic = float(max_chaotic)
-    if not 0.0 <= max_chaotic <= 100.0:  # NaN fails too
-        raise ValueError(f"--max-chaotic must be a percentage in [0, 100], got {max_chaotic!r}")
     if sigma is not None and not (math.isfinite(sigma) and sigma >= 0.0):
         raise ValueError(f"--sigma must be finite and >= 0, got {sigma!r}")
     rec = reader.stochastic()
+    max_chaotic = default_max_chaotic(rec) if max_chaotic is None else float(max_chaotic)
+    if not 0.0 <= max_chaotic <= 100.0:  # NaN fails too
+        raise ValueError(f"--max-chaotic must be a percentage in [0, 100], got {max_chaotic!r}")
     lines = reader.lines()
     tables: list[Table] = []
     missing = []
@@ -271,6 +293,7 @@ def recommend_tables(reader, sigma: float | None, max_chaotic: float) -> list[Ta
         sigmas = _study_sigmas(rec) if sigma is None else [float(sigma)]
         bounds = parameter_bounds(reader.header().model, rec.parameter)
         tables.append(admissible_means_table(rec, sigmas, max_chaotic, bounds))
+        tables.append(critical_variance_table(rec))
     if lines:
         tables.append(stable_intervals_table(lines))
     else:

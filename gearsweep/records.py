@@ -11,6 +11,7 @@ components, m means, v variances, N Monte Carlo samples.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -116,7 +117,9 @@ class CellStatistics:
 
     (m, v) arrays: ``chaotic_index`` R in percent, ``lle_mean`` E[LLE], ``lle_std``
     STD[LLE], each with its ``*_ci`` (m, v, 2) interval at the study's confidence; and
-    ``critical_variance`` (m,) σc² per mean (NaN: not reached).
+    ``critical_variance`` (m,) σc² per mean (NaN: not reached) with its
+    ``critical_variance_ci`` (m, 2): the order-statistics interval of the c-quantile (Monte
+    Carlo) or the map-resolution bounds (quadrature), NaN under ``any_chaotic``.
     """
 
     chaotic_index: np.ndarray
@@ -126,6 +129,7 @@ class CellStatistics:
     lle_std: np.ndarray
     lle_std_ci: np.ndarray
     critical_variance: np.ndarray
+    critical_variance_ci: np.ndarray
 
 
 @dataclass
@@ -133,10 +137,12 @@ class MonteCarloRecord(CellStatistics):
     """Monte Carlo results over the (mean, variance) grid: the :class:`CellStatistics` over
     the valid draws, ``n_valid`` (m, v) draws that computed and lie inside the parameter's
     range, and the draws themselves: ``sample_values``, ``sample_lle``, ``sample_motion``,
-    ``sample_status`` (m, v, N).
+    ``sample_status`` (m, v, N); ``critical_variance_band`` (m, 2) the 10–90 % band of the
+    replicate batches' σc² (``batch_probability``; NaN under ``any_chaotic``).
     """
 
     n_valid: np.ndarray
+    critical_variance_band: np.ndarray
     sample_values: np.ndarray
     sample_lle: np.ndarray
     sample_motion: np.ndarray
@@ -181,11 +187,16 @@ class QuadratureRecord(CellStatistics):
 
 @dataclass
 class CriticalCurveRecord:
-    """σc²(μ) on the curve's means (c,); None for a method that did not run."""
+    """σc²(μ) on the curve's means (c,); None for a method that did not run. The ``_band``
+    (c, 2) is the Monte Carlo 10–90 % band of the replicates, the ``_ci`` (c, 2) each
+    method's interval (as :class:`CellStatistics`)."""
 
     mean: np.ndarray
     variance_monte_carlo: np.ndarray | None = None
     variance_quadrature: np.ndarray | None = None
+    variance_monte_carlo_band: np.ndarray | None = None
+    variance_monte_carlo_ci: np.ndarray | None = None
+    variance_quadrature_ci: np.ndarray | None = None
 
 
 @dataclass
@@ -215,6 +226,29 @@ class StochasticRecord:
     quadrature: QuadratureRecord | None = None
     failed_draws: int = 0
     notes: list[str] = field(default_factory=list)
+    batch_confidence: float = float("nan")
+    batch_size: int = 0
+    replicates: int = 0
+
+    @property
+    def batch_level(self) -> float:
+        """r* = 1 − (1 − c)^(1/N) of the batch criterion, as a fraction (NaN otherwise)."""
+        if self.criterion != "batch_probability" or self.batch_size < 1:
+            return float("nan")
+        return -math.expm1(math.log1p(-self.batch_confidence) / self.batch_size)
+
+    def definition(self) -> str:
+        """One line that says what σc² means in this record."""
+        if self.criterion == "batch_probability":
+            return (
+                f"σc²: smallest σ² at which a batch of N = {self.batch_size} pairs holds a "
+                f"chaotic pair with probability ≥ c = {self.batch_confidence:g} "
+                f"(R ≥ {100 * self.batch_level:.3g} %)"
+            )
+        return (
+            f"σc² (any_chaotic): quadrature R > {self.r_tolerance:g}; Monte Carlo one batch "
+            f"of {self.samples}"
+        )
 
     @property
     def primary_method(self) -> str:

@@ -131,20 +131,70 @@ def stochastic_table(sto: StochasticRecord) -> Table:
     )
 
 
-def critical_variance_table(sto: StochasticRecord) -> Table:
-    """σc² (and σc) per mean of the grid, for each method."""
+def _sigma_cells(value: float, ci, band, batched: bool, with_band: bool) -> list[str]:
+    cells = [num(value, ".6g")]
+    if batched:
+        cells += [num(ci[0], ".6g"), num(ci[1], ".6g")]
+        if with_band:
+            cells += [num(band[0], ".6g"), num(band[1], ".6g")]
+    return cells + [num(np.sqrt(value) if np.isfinite(value) else np.nan, ".5g")]
+
+
+def _sigma_table(sto: StochasticRecord, means, parts: list, name: str, title: str) -> Table:
+    """One row per mean; ``parts``: (method name, σc² (m,), interval (m, 2), band (m, 2))."""
+    batched = sto.criterion == "batch_probability"
     header = [f"mean μ ({sto.parameter_symbol})"]
-    methods = _method_columns(sto)
-    for name, _ in methods:
-        header += [f"σc² ({name})", f"σc ({name})"]
+    for method, *_ in parts:
+        short = "MC" if method == "Monte Carlo" else "quad"
+        header.append(f"σc² ({short})")
+        if batched:
+            what = f"{100 * sto.confidence:.0f}%" if short == "MC" else "map"
+            header += [f"σc² {what} low ({short})", f"σc² {what} high ({short})"]
+            if short == "MC":
+                header += ["σc² 10% batch (MC)", "σc² 90% batch (MC)"]
+        header.append(f"σc ({short})")
+    nan2 = np.full((len(means), 2), np.nan)
     rows = []
-    for i, mu in enumerate(sto.mean):
+    for i, mu in enumerate(means):
         row = [f"{mu:.6g}"]
-        for _, rec in methods:
-            v = rec.critical_variance[i]
-            row += [num(v, ".6g"), num(np.sqrt(v), ".5g")]
+        for method, value, ci, band in parts:
+            ci = nan2 if ci is None else ci
+            with_band = method == "Monte Carlo"
+            band = nan2 if band is None else band
+            row += _sigma_cells(value[i], ci[i], band[i], batched, with_band)
         rows.append(row)
-    return Table("critical_variance", f"Critical variance per mean ({sto.criterion})", header, rows)
+    return Table(name, f"{title}. {sto.definition()}", header, rows)
+
+
+def critical_variance_table(sto: StochasticRecord) -> Table:
+    """σc² per mean of the grid for each method, with its interval (Monte Carlo: the
+    order-statistics interval of the c-quantile at the study's confidence; quadrature: the
+    map-resolution bounds) and the Monte Carlo 10–90 % band of the replicate batches."""
+    parts = []
+    for name, rec in _method_columns(sto):
+        band = getattr(rec, "critical_variance_band", None)
+        parts.append((name, rec.critical_variance, rec.critical_variance_ci, band))
+    return _sigma_table(sto, sto.mean, parts, "critical_variance", "Critical variance per mean")
+
+
+def critical_curve_table(sto: StochasticRecord) -> Table | None:
+    """The σc²(μ) curve of the headline figure, as :func:`critical_variance_table`."""
+    c = sto.curve
+    parts = []
+    if c.variance_monte_carlo is not None:
+        parts.append(
+            (
+                "Monte Carlo",
+                c.variance_monte_carlo,
+                c.variance_monte_carlo_ci,
+                c.variance_monte_carlo_band,
+            )
+        )
+    if c.variance_quadrature is not None:
+        parts.append(("quadrature", c.variance_quadrature, c.variance_quadrature_ci, None))
+    if not parts or c.mean.size == 0:
+        return None
+    return _sigma_table(sto, c.mean, parts, "critical_curve", "Critical variance curve σc²(μ)")
 
 
 def critical_values_table(sto: StochasticRecord) -> Table:
@@ -345,7 +395,9 @@ def store_tables(
     if comparison is not None and lines:
         tables.append(comparison_table(lines, comparison))
     if sto is not None:
-        tables += [stochastic_table(sto), critical_variance_table(sto), critical_values_table(sto)]
+        tables += [stochastic_table(sto), critical_variance_table(sto)]
+        curve = critical_curve_table(sto)
+        tables += ([curve] if curve is not None else []) + [critical_values_table(sto)]
     if lines:
         tables.append(interval_table(lines))
         if any(line.zero_one_test for line in lines):

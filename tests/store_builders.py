@@ -229,7 +229,9 @@ def _monte_carlo(mean, var, n, rng) -> MonteCarloRecord:
         lle_std=s,
         lle_std_ci=_interval(s, 1e-4, 1e-4),
         n_valid=np.full((m, v), n),
-        critical_variance=np.array([_first_positive(var, row) for row in r]),
+        critical_variance=(cv := np.array([_first_positive(var, row) for row in r])),
+        critical_variance_ci=np.stack([0.9 * cv, 1.1 * cv], axis=-1),
+        critical_variance_band=np.stack([0.7 * cv, 1.3 * cv], axis=-1),
         sample_values=values,
         sample_lle=lle,
         sample_motion=motion,
@@ -249,7 +251,8 @@ def _quadrature(mean, var) -> QuadratureRecord:
         lle_mean_ci=_interval(e, 1e-3, 1e-3),
         lle_std=z,
         lle_std_ci=_interval(z, 0.0, 1e-4),
-        critical_variance=np.array([_first_positive(var, row) for row in r]),
+        critical_variance=(cv := np.array([_first_positive(var, row) for row in r])),
+        critical_variance_ci=np.stack([0.99 * cv, 1.01 * cv], axis=-1),
         map_chaotic_index=r,
         map_lle_mean=e,
         map_lle_std=z,
@@ -275,7 +278,11 @@ def _curve(method: str, with_curve: bool) -> CriticalCurveRecord:
     inside = (cm > CHAOS[0]) & (cm < CHAOS[1])
     sc_q = np.where(inside, np.nan, (dist / 2.5) ** 2)
     mc = sc_q * 0.8 if method != "quadrature" else None
-    return CriticalCurveRecord(cm, mc, sc_q if method != "monte_carlo" else None)
+    q = sc_q if method != "monte_carlo" else None
+    around = lambda y, lo, hi: None if y is None else np.stack([lo * y, hi * y], -1)  # noqa: E731
+    return CriticalCurveRecord(
+        cm, mc, q, around(mc, 0.6, 1.4), around(mc, 0.85, 1.15), around(q, 0.99, 1.01)
+    )
 
 
 def stochastic_record(
@@ -309,7 +316,7 @@ def stochastic_record(
         lle_unit=LLE_UNIT,
         distribution="normal",
         method=method,
-        criterion="any_chaotic",
+        criterion="batch_probability",
         confidence=0.95,
         r_tolerance=1e-6,
         samples=n,
@@ -324,6 +331,9 @@ def stochastic_record(
         curve=_curve(method, with_curve),
         monte_carlo=_monte_carlo(mean, var, n, rng) if method != "quadrature" else None,
         quadrature=_quadrature(mean, var) if method != "monte_carlo" else None,
+        batch_confidence=0.5,
+        batch_size=n,
+        replicates=20,
     )
 
 

@@ -209,7 +209,8 @@ def test_stochastic_run_table_plot(tmp_path):
     out = tmp_path / "stoch.h5"
     r = invoke("run", p, "--out", out, "-j", "1")
     assert r.exit_code == 0, r.output
-    assert "critical values" in r.output and "σc² (Monte Carlo)" in r.output
+    assert "critical values" in r.output and "σc² (MC)" in r.output
+    assert "a batch of N = 12 pairs holds a chaotic pair with probability ≥ c = 0.5" in r.output
     r = invoke("info", out)
     assert r.exit_code == 0
     assert "stochastic backlash ~ normal, method both: 1 means x 2 variances, N = 12" in r.output
@@ -218,6 +219,8 @@ def test_stochastic_run_table_plot(tmp_path):
     assert r.exit_code == 0
     assert "| mean μ (b) | variance σ² | σ | R % (MC) | R 95% low | R 95% high |" in r.output
     assert "| 1.7 | 0.0025 | 0.05 |" in r.output
+    header = "| mean μ (b) | σc² (MC) | σc² 95% low (MC) | σc² 95% high (MC) | σc² 10% batch (MC) |"
+    assert header in r.output and "### Critical variance curve σc²(μ)" in r.output
     r = invoke("table", out, "--csv")
     assert r.exit_code == 2 and "--which" in r.output  # one table per CSV
     r = invoke("table", out, "--csv", "--which", "stochastic")

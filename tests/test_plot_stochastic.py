@@ -195,6 +195,8 @@ def test_critical_variance_nan_handled(tmp_path):
             part.critical_variance[:] = np.nan
         rec.curve.variance_monte_carlo[:] = np.nan
         rec.curve.variance_quadrature[:] = np.nan
+        rec.curve.variance_monte_carlo_band[:] = np.nan  # no batch reached chaos either
+        rec.monte_carlo.critical_variance_band[:] = np.nan
 
     path = _store(tmp_path, "stoch_nan", with_map=False, edit=no_sigma)
     rec, _ = _read(path)
@@ -204,7 +206,7 @@ def test_critical_variance_nan_handled(tmp_path):
     lo, hi = ax.get_ylim()
     assert 0 < lo < hi and np.isfinite(hi)
     assert any("not reached" in t.get_text() for t in ax.texts)
-    assert "not reached (> max σ²)" in _legend(fig)
+    assert "not reached within the map and valid range" in _legend(fig)
     assert render(path, out_dir=tmp_path / "n", kinds="critical_variance")[0].is_file()
 
 
@@ -218,7 +220,9 @@ def test_critical_variance_some_nan_and_zero(tmp_path):
     rec, _ = _read(path)
     assert rec.curve.variance_quadrature is None and rec.curve.variance_monte_carlo is not None
     labels = _legend(cv_mod.figure(rec))
-    assert "not reached (> max σ²)" in labels and any("= 0" in t for t in labels)
+    assert "not reached within the map and valid range" in labels and any(
+        "= 0" in t for t in labels
+    )
     assert not any("quadrature" in t for t in labels)
     _png_size(render(path, out_dir=tmp_path / "m", kinds="critical_variance")[0])
 

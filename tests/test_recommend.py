@@ -224,7 +224,7 @@ def test_recommend_a_stochastic_store(tmp_path):
     sigma, p = 0.02, 1.0
     with open_store(path) as reader:
         tables = recommend_tables(reader, sigma, p)
-    assert [t.name for t in tables] == ["admissible_means"]
+    assert [t.name for t in tables] == ["admissible_means", "critical_variance"]
     md = format_tables(tables)
     # the map's chaotic points are 0.970 ... 1.045 (step 0.005): edges at the midpoints
     iv = [(0.9675, 1.0475)]
@@ -237,18 +237,36 @@ def test_recommend_a_stochastic_store(tmp_path):
     assert "LLE map" in title and "(0.9675, 1.0475]" in title
     assert "critical values 0.96815, 1.04584" in title
     assert md.splitlines()[3].startswith("|---|")
-    rows = _rows(format_tables(tables, as_csv=True))
+    rows = _rows(format_tables(tables[:1], as_csv=True))
     assert rows[0][:3] == ["σ", "μ from (b)", "μ to (b)"] and len(rows) == 3
     assert float(rows[1][2]) == pytest.approx(low, abs=1e-6)
     assert float(rows[1][8]) == pytest.approx(0.9675 - low, rel=1e-3)
+
+
+def test_recommend_uses_the_stores_critical_variance_definition(tmp_path):
+    """Without --max-chaotic the accepted R is the batch criterion's r* = 1 − (1 − c)^(1/N)
+    (c = 0.5, N = 200 in the store), and the critical-variance table follows."""
+    rec = stochastic_record("quadrature")
+    path = write_store(tmp_path / "sto.h5", stochastic=rec)
+    sigma = 0.02
+    with open_store(path) as reader:
+        tables = recommend_tables(reader, sigma, None)
+    r_star = 100.0 * (1.0 - 0.5 ** (1.0 / 200))
+    title = tables[0].title
+    assert f"R <= {r_star:.4g}%" in title and "batch of N = 200 pairs" in title
+    iv = [(0.9675, 1.0475)]
+    low = root(iv, sigma, r_star, 0.7, 0.9675)
+    assert float(tables[0].rows[0][2]) == pytest.approx(low, abs=1e-6)
+    assert tables[1].name == "critical_variance" and "c = 0.5" in tables[1].title
+    assert len(tables[1].rows) == rec.mean.size
 
 
 def test_recommend_every_sigma_of_the_grid_and_none_rows(tmp_path):
     rec = stochastic_record("quadrature")
     path = write_store(tmp_path / "sto.h5", stochastic=rec)
     with open_store(path) as reader:
-        (table,) = recommend_tables(reader, None, 1.0)
-        (wide,) = recommend_tables(reader, 0.5, 1.0)
+        table, _ = recommend_tables(reader, None, 1.0)
+        wide, _ = recommend_tables(reader, 0.5, 1.0)
     sigmas = {f"{math.sqrt(v):.4g}" for v in rec.variance}
     assert {row[0] for row in table.rows} == sigmas
     deterministic = [row for row in table.rows if row[0] == "0"]
@@ -283,11 +301,11 @@ def test_recommend_a_store_with_both_parts(tmp_path):
     with open_store(path) as reader:
         tables = recommend_tables(reader, 0.03, 2.0)
     text = format_tables(tables, as_csv=True)
-    assert [t.name for t in tables] == ["admissible_means", "stable_intervals"]
+    assert [t.name for t in tables] == ["admissible_means", "critical_variance", "stable_intervals"]
     assert text.startswith("# admissible_means\nσ,")
     assert "\n\n# stable_intervals\nline," in text
     md = format_tables(tables)
-    assert md.count("### ") == 2
+    assert md.count("### ") == 3
 
 
 def test_recommend_a_store_with_neither_part(tmp_path):

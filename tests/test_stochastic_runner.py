@@ -5,16 +5,19 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from gearsweep.analysis import stochastic as sto
 from gearsweep.analysis.classify import is_chaotic
-from gearsweep.config import resolve_study
+from gearsweep.config import load_study, resolve_study
 from gearsweep.runner import run_study
 from gearsweep.solvers import status as st
 from gearsweep.store import open_store
+
+ROOT = Path(__file__).resolve().parent.parent
 
 # d3 = 1: periodic below b ≈ 1.70, chaotic band from b ≈ 1.80 (see configs/sbg_backlash_d3_1.yaml)
 RAW = {
@@ -208,3 +211,56 @@ def test_interrupted_stochastic_part_resumes_to_the_same_record(
         assert r.header().journal_records > 0 and r.stochastic() is None
     run_study(study, out, jobs=1, quiet=True, resume=True)
     _assert_records_equal(_record(stores[0]), _record(out))
+
+
+def test_batch_criterion_quadrature_inside_the_monte_carlo_band(tmp_path):
+    """configs/sbg_backlash_d3_1.yaml on a reduced setting (128 steps, 200 + 400 periods,
+    two variances, a 9-mean curve): for every mean where both exist, the quadrature σc² of
+    the batch criterion (N = 300, c = 0.5) lies inside the Monte Carlo 10–90 % band of its
+    20 replicate batches; the order-statistics interval of the Monte Carlo c-quantile (0.959
+    coverage each) holds the quadrature at most means. The first chaos above these means is
+    a window 1e-5 wide at b ≈ 1.734, which a batch's largest draw enters and leaves again:
+    the test is that the two methods agree all the same."""
+    study = load_study(
+        ROOT / "configs" / "sbg_backlash_d3_1.yaml",
+        [
+            "sweep=null",
+            "points=null",
+            "analysis.zero_one=false",
+            "analysis.spectrum=null",
+            "solver.steps_per_period=128",
+            "solver.transient_periods=200",
+            "solver.periods=400",
+            "stochastic.variance=[0.0, 0.001764]",
+            "stochastic.critical_variance.means={start: 1.0, stop: 1.72, num: 9}",
+        ],
+    )
+    s = _record(run_study(study, tmp_path / "d31.h5", jobs=2, quiet=True).store)
+    assert s.criterion == "batch_probability" and s.batch_size == 300 and s.replicates == 20
+    pairs = [
+        (
+            s.quadrature.critical_variance,
+            s.monte_carlo.critical_variance_band,
+            s.monte_carlo.critical_variance_ci,
+            s.monte_carlo.critical_variance,
+        ),
+        (
+            s.curve.variance_quadrature,
+            s.curve.variance_monte_carlo_band,
+            s.curve.variance_monte_carlo_ci,
+            s.curve.variance_monte_carlo,
+        ),
+    ]
+    both, in_ci = 0, 0
+    for quad, band, ci, mc in pairs:
+        for k in range(quad.size):
+            if not (np.isfinite(quad[k]) and np.isfinite(band[k]).all()):
+                continue
+            both += 1
+            assert band[k, 0] <= quad[k] <= band[k, 1], (k, quad[k], band[k])
+            assert ci[k, 0] <= mc[k] <= ci[k, 1]
+            in_ci += ci[k, 0] <= quad[k] <= ci[k, 1]
+    assert both >= 8, both  # most means reach chaos within the map
+    # P(the 0.959 interval misses the quadrature at more than a third of the means) < 1e-3
+    assert in_ci >= (2 * both) // 3, (in_ci, both)
+    assert s.calls_by_phase["sigma_check"] > 0

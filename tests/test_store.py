@@ -244,10 +244,12 @@ def _stochastic_record(quadrature_only: bool = False) -> records.StochasticRecor
         "lle_std": grid(m, v),
         "lle_std_ci": grid(m, v, 2),
         "critical_variance": grid(m),
+        "critical_variance_ci": grid(m, 2),
     }
     mc = records.MonteCarloRecord(
         **stats,
         n_valid=np.full((m, v), n),
+        critical_variance_band=grid(m, 2),
         sample_values=grid(m, v, n),
         sample_lle=grid(m, v, n),
         sample_motion=np.ones((m, v, n), np.int8),
@@ -293,7 +295,9 @@ def _stochastic_record(quadrature_only: bool = False) -> records.StochasticRecor
             grid(c), grid(c), np.ones(c, np.int8), np.ones(c, np.int32), np.zeros(c, np.int32)
         ),
         critical_values=grid(2),
-        curve=records.CriticalCurveRecord(grid(c), grid(c), grid(c)),
+        curve=records.CriticalCurveRecord(
+            grid(c), grid(c), grid(c), grid(c, 2), grid(c, 2), grid(c, 2)
+        ),
         monte_carlo=None if quadrature_only else mc,
         quadrature=quad,
     )
@@ -440,7 +444,9 @@ def test_lock_refuses_a_second_holder_and_dies_with_its_process(tmp_path):
 # ------------------------------------------------------------------------------ schema
 
 
-@pytest.mark.parametrize("version, needs", [(1, "reads schema 4 only"), (99, "newer gearsweep")])
+@pytest.mark.parametrize(
+    "version, needs", [(1, f"reads schema {layout.SCHEMA_VERSION} only"), (99, "newer gearsweep")]
+)
 def test_other_schema_versions_are_refused_with_what_to_do(tmp_path, version, needs):
     path = _new_store(tmp_path).finish({})
     import h5py  # the test may: only gearsweep's own modules keep h5py to the store package

@@ -942,6 +942,7 @@ def critical_sigma_quadrature(
     r_tolerance: float = 1e-6,
     lower: float | None = None,
     sigma_max: float | None = None,
+    intervals: list[tuple[float, float]] | None = None,
 ) -> float:
     """Critical standard deviation σc(μ) by quadrature: smallest σ with R(μ, σ²) > r_tolerance.
 
@@ -959,6 +960,9 @@ def critical_sigma_quadrature(
     r_tolerance : level of R (fraction, not percent) that counts as "above 0"
     sigma_max : largest σ considered; default the largest σ whose 1e-15 support still lies
         inside the map range, so that uncovered mass cannot fake (or hide) the answer
+    intervals : the chaotic set as intervals; default :func:`chaotic_intervals` of `m` (the
+        batch criterion passes the map-resolution bounds of
+        :func:`gearsweep.analysis.batch.chaotic_interval_bounds`)
 
     Returns
     -------
@@ -971,7 +975,8 @@ def critical_sigma_quadrature(
         raise ValueError(f"`mean`={mean!r} lies outside the map range [{v0!r}, {vn!r}]")
     if not 0.0 < r_tolerance < 1.0:
         raise ValueError(f"`r_tolerance` must be in (0, 1), got {r_tolerance!r}")
-    intervals = chaotic_intervals(m)
+    if intervals is None:
+        intervals = chaotic_intervals(m)
     if not intervals:
         return float("nan")
     if any(lo <= mean <= hi for lo, hi in intervals):

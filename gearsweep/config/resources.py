@@ -5,8 +5,8 @@ with the key that dominates the estimate, its value, the sizes and how large it 
 
 The estimate is deliberately simple: 8 bytes per number, linear in every count, the terms
 below. Every term is held in memory by the run; every term but ``kernel_buffers`` is also
-written to the store, which is what :func:`estimate_bytes` gives the runner to check disk
-space with.
+written to the store (but ``batches``), which is what :func:`estimate_bytes` gives the
+runner to check disk space with.
 
 ``sweep``
     lines (1; 2 for ``direction: both``; times the cases; times the rows of a map) × points
@@ -19,6 +19,10 @@ space with.
     Monte Carlo.
 ``critical_variance``
     critical-variance curve means × samples, when ``critical_variance.means`` is given.
+``batches``
+    under ``critical_variance.criterion: batch_probability``, the uniforms and draws of one
+    mean's Monte Carlo replicate batches: replicates × batch size × 2 (held in memory while
+    that mean is computed, not written).
 ``quadrature``
     the LLE map, grid points × 4 (value, LLE, motion, period), when the method includes
     quadrature.
@@ -29,6 +33,8 @@ space with.
     ``points:`` entries × 50 000 kept history samples × (state + time).
 ``kernel_buffers``
     one Poincaré buffer per worker: workers × Poincaré samples × observables.
+
+``kernel_buffers`` and ``batches`` are held in memory only (:data:`HELD_ONLY`).
 
 At most half of the physical memory (``os.sysconf``) is allowed, leaving room for Python, the
 compiled kernels and the rest of the machine.
@@ -74,6 +80,8 @@ POINT_SCALARS = 8
 #: numbers per Monte Carlo draw, per LLE map point, per verification draw
 MC_NUMBERS, MAP_NUMBERS, VERIFICATION_NUMBERS = 3, 4, 5
 #: the share of physical memory a study may use
+#: terms held in memory only, not written to the store
+HELD_ONLY = ("kernel_buffers", "batches")
 MEMORY_SHARE = 0.5
 
 
@@ -93,6 +101,8 @@ class Counts:
     variances: int
     draws: int
     curve_means: int
+    replicates: int
+    batch_size: int
     monte_carlo: bool
     grid_points: int
     verification_draws: int
@@ -108,6 +118,7 @@ def _terms(c: Counts) -> dict[str, int]:
         "sweep": c.lines * c.sweep_points * (record + POINT_SCALARS),
         "monte_carlo": c.means * c.variances * c.draws * MC_NUMBERS if c.monte_carlo else 0,
         "critical_variance": c.curve_means * c.draws,
+        "batches": 2 * c.replicates * c.batch_size,
         "quadrature": c.grid_points * MAP_NUMBERS,
         "verification": c.means * c.verification_draws * c.rounds * VERIFICATION_NUMBERS,
         "points": c.point_entries * HISTORY_SAMPLES * (c.dim + 1),
@@ -143,12 +154,25 @@ def _counts(study: Study) -> Counts:
         variances=len(sto.variance) if sto is not None else 0,
         draws=sto.samples if sto is not None else 0,
         curve_means=len(curve) if curve is not None else 0,
+        replicates=_batched(sto).replicates if _batched(sto) else 0,
+        batch_size=_batch_size(sto) if _batched(sto) else 0,
         monte_carlo=sto is not None and sto.method in ("monte_carlo", "both"),
         grid_points=sto.quadrature.grid_points if quadrature else 0,
         verification_draws=verification.draws if verification is not None else 0,
         rounds=verification.rounds if verification is not None else 0,
         point_entries=len(study.points or ()),
     )
+
+
+def _batched(sto):
+    """The critical-variance section when it uses the batch criterion, else None."""
+    cv = sto.critical_variance if sto is not None else None
+    return cv if cv is not None and cv.criterion == "batch_probability" else None
+
+
+def _batch_size(sto) -> int:
+    n = sto.critical_variance.batch_size
+    return int(sto.samples if n is None else n)
 
 
 def estimate_bytes(study: Study) -> dict[str, int]:
@@ -225,6 +249,23 @@ def _factors(study: Study) -> dict[str, list[_Factor]]:
             path = ("stochastic", "critical_variance", "means")
             grid = sto.critical_variance.means
             factors["critical_variance"].insert(0, _grid_factor("curve_means", path, grid, "means"))
+        if _batched(sto):
+            cv_path = ("stochastic", "critical_variance")
+            n = sto.critical_variance.batch_size
+            factors["batches"] = [
+                _Factor(
+                    "replicates",
+                    cv_path + ("replicates",),
+                    sto.critical_variance.replicates,
+                    "replicates",
+                ),
+                _Factor(
+                    "batch_size",
+                    cv_path + ("batch_size",) if n is not None else ("stochastic", "samples"),
+                    _batch_size(sto),
+                    "pairs per batch",
+                ),
+            ]
         factors["quadrature"] = [
             _Factor(
                 "grid_points",
@@ -254,6 +295,8 @@ def _describe(term: str, c: Counts) -> str:
         f"{c.draws} samples × {MC_NUMBERS} numbers × 8 bytes)",
         "critical_variance": f"the critical-variance curve ({c.curve_means} means × "
         f"{c.draws} samples × 8 bytes)",
+        "batches": f"one mean's replicate batches ({c.replicates} batches × {c.batch_size} "
+        "pairs × 2 numbers × 8 bytes)",
         "quadrature": f"the LLE map ({c.grid_points} grid points × {MAP_NUMBERS} numbers × "
         "8 bytes)",
         "verification": f"the verification draws ({c.means} means × {c.verification_draws} "

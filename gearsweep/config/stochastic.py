@@ -25,7 +25,7 @@ from gearsweep.config.grid import Grid
 
 DISTRIBUTIONS = ("normal", "truncated_normal", "uniform")
 STOCHASTIC_METHODS = ("monte_carlo", "quadrature", "both")
-CRITERIA = ("any_chaotic",)
+CRITERIA = ("batch_probability", "any_chaotic")
 
 THRESHOLD_REMOVED = (
     "this key was removed: chaos has one definition for the classification, the figures, the "
@@ -75,14 +75,47 @@ class Quadrature:
 
 @section
 class CriticalVariance:
-    """The critical variance σc²(μ): the smallest variance at which chaos is reached."""
+    """The critical variance σc²(μ): the smallest variance at which a batch turns chaotic.
+
+    ``batch_probability`` (default): the smallest σ² at which a batch of ``batch_size``
+    pairs contains at least one chaotic pair with probability >= ``confidence``, i.e.
+    1 − (1 − R(μ, σ²))^N >= c; the same definition for quadrature (root of that equation
+    with the map's R) and Monte Carlo (the c-quantile over ``replicates`` batches, with a
+    10–90 % band and an order-statistics interval). ``any_chaotic``: the seed's own reading,
+    quadrature's R above ``r_tolerance`` and one Monte Carlo batch's first chaotic σ.
+    """
 
     criterion: str = key(
-        "any_chaotic", Choice(CRITERIA), "`any_chaotic`: some pair of the batch is chaotic"
+        "batch_probability",
+        Choice(CRITERIA),
+        "`batch_probability`: a batch of `batch_size` pairs holds a chaotic pair with "
+        "probability >= `confidence`; `any_chaotic`: the seed's criterion (R above "
+        "`r_tolerance` for quadrature, one batch's first chaotic σ for Monte Carlo)",
     )
-    confidence: float = key(0.95, _OPEN_UNIT, "coverage of the confidence intervals")
+    confidence: float = key(
+        0.5,
+        _OPEN_UNIT,
+        "c of `batch_probability`: the probability that a batch holds a chaotic pair at σc²",
+    )
+    batch_size: int | None = key(
+        None,
+        Optional(Int(1, limit=10_000_000_000)),
+        "N of `batch_probability`: gear pairs per batch; `null`: `stochastic.samples`",
+    )
+    replicates: int = key(
+        20,
+        Int(2, limit=100_000),
+        "Monte Carlo batches per mean of `batch_probability` (σc is their c-quantile)",
+    )
+    interval_confidence: float = key(
+        0.95,
+        _OPEN_UNIT,
+        "coverage of every confidence interval of the study (R, E[LLE], STD[LLE], σc²)",
+    )
     r_tolerance: float = key(
-        1e-6, _OPEN_UNIT, "quadrature: a chaotic fraction R above this counts as chaos reached"
+        1e-6,
+        _OPEN_UNIT,
+        "`any_chaotic`, quadrature: a chaotic fraction R above this counts as chaos reached",
     )
     means: Grid | None = key(
         None,

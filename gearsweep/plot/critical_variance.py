@@ -2,11 +2,14 @@
 
 Top: the LLE map (``map/lle`` vs ``map/values``, the refined quadrature grid) with the LLE = 0
 line, its chaotic ranges shaded and the critical values as thin vertical lines; above it a
-small bifurcation strip when the store also holds sweep lines. Bottom (shared x): the critical
-variance σc²(μ) of ``critical_curve`` on a log axis (Monte Carlo and quadrature in two colours)
-with each method's σc² at the grid means as markers, and open triangles where σc² was not
-reached on the variance grid (top) or is zero (bottom), so that the stable intervals of the
-map line up with the curve.
+small bifurcation strip when the store also holds sweep lines. Bottom (shared x), the
+headline axis: the critical variance σc²(μ) of ``critical_curve`` on a log axis. Under the
+batch criterion it holds, on one axis, the Monte Carlo estimate with the 10–90 % band of its
+replicate batches (shaded), the quadrature curve of the same definition, each method's σc²
+at the grid means as markers, and along its foot the stable intervals of the deterministic
+map (green bars; chaotic ranges shaded grey across every panel); its title line states the
+definition (N, c). Open triangles mark the means where σc² was not reached (top) or is zero
+(bottom).
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 from gearsweep.analysis.classify import is_chaotic
 from gearsweep.plot.layers import (
@@ -46,6 +50,7 @@ from gearsweep.store import StoreReader
 
 SIGMA_C2 = r"$\sigma_c^2$"
 MC_COLOR = "#1f77b4"
+STABLE_COLOR = "#2ca02c"
 QUAD_COLOR = "#ff7f0e"
 MAP_COLOR = "#1f4e8c"
 CRITICAL_COLOR = "0.3"
@@ -160,6 +165,25 @@ def _positive(y: np.ndarray | None) -> np.ndarray:
 def _draw_curves(ax, rec: StochasticRecord) -> tuple[list, list]:
     """σc²(μ) curves and the grid means' markers; (legend handles, plotted values)."""
     handles, drawn = [], []
+    band = rec.curve.variance_monte_carlo_band
+    if band is not None and np.size(band) == 2 * rec.curve.mean.size and rec.curve.mean.size:
+        b = np.where(np.isfinite(band) & (band > 0), band, np.nan)
+        ok = np.isfinite(b).all(axis=1)
+        if ok.any():
+            ax.fill_between(
+                rec.curve.mean,
+                b[:, 0],
+                b[:, 1],
+                where=ok,
+                color=MC_COLOR,
+                alpha=0.18,
+                lw=0,
+                zorder=2,
+            )
+            handles.append(
+                Patch(facecolor=MC_COLOR, alpha=0.25, label="Monte Carlo 10–90 % of batches")
+            )
+            drawn.append(b[ok].ravel())
     for y, color, marker, name in curves(rec):
         yy = np.where(np.isfinite(y) & (y > 0), y, np.nan)
         if np.isfinite(yy).any():
@@ -169,6 +193,20 @@ def _draw_curves(ax, rec: StochasticRecord) -> tuple[list, list]:
             )
             drawn.append(yy)
     marker = {"ls": "none", "marker": "D", "mec": "black", "mew": 0.7}
+    grid_band = getattr(rec.monte_carlo, "critical_variance_band", None)
+    if grid_band is not None and np.size(grid_band) == 2 * rec.mean.size > 0:
+        ok = np.isfinite(grid_band).all(axis=1) & (grid_band[:, 0] > 0)
+        if ok.any():
+            ax.vlines(
+                rec.mean[ok],
+                grid_band[ok, 0],
+                grid_band[ok, 1],
+                color=MC_COLOR,
+                lw=2.2,
+                alpha=0.55,
+                zorder=3,
+            )
+            drawn.append(grid_band[ok].ravel())
     for y, color in grid_sets(rec):
         ok = np.isfinite(y) & (y > 0)
         if ok.any():
@@ -201,7 +239,7 @@ def _limit_markers(ax, rec: StochasticRecord) -> list:
     """Open triangles at the means where σc² was not reached (top) or is zero (bottom)."""
     handles = []
     for which, mk, y_axis, label in (
-        (lambda y: ~np.isfinite(y), "^", 0.965, "not reached (> max σ²)"),
+        (lambda y: ~np.isfinite(y), "^", 0.965, "not reached within the map and valid range"),
         (lambda y: np.isfinite(y) & (y <= 0), "v", 0.035, f"{SIGMA_C2} = 0"),
     ):
         any_drawn = False
@@ -233,13 +271,45 @@ def _limit_markers(ax, rec: StochasticRecord) -> list:
     return handles
 
 
+def stable_spans(rec: StochasticRecord) -> list[tuple[float, float]]:
+    """Maximal intervals of the map's computed, non-chaotic points, as (from, to) between
+    the midpoints to their chaotic neighbours (the map's ends where they reach them)."""
+    m = rec.lle_map
+    if m.values.size == 0:
+        return []
+    x = m.values
+    stable = (~is_chaotic(m.motion)) & (m.status == OK)
+    out, start = [], None
+    for i in range(x.size):
+        if stable[i] and start is None:
+            start = x[0] if i == 0 else 0.5 * (x[i - 1] + x[i])
+        if start is not None and (i == x.size - 1 or not stable[i + 1]):
+            stop = x[-1] if i == x.size - 1 else 0.5 * (x[i] + x[i + 1])
+            out.append((float(start), float(stop)))
+            start = None
+    return out
+
+
+def _stable_bars(ax, rec: StochasticRecord) -> list:
+    """The map's stable intervals as bars along the foot of the σc² axis."""
+    spans = [(a, b - a) for a, b in stable_spans(rec) if b > a]
+    if not spans:
+        return []
+    ax.broken_barh(
+        spans, (0.0, 0.025), transform=ax.get_xaxis_transform(), color=STABLE_COLOR, zorder=4
+    )
+    return [Patch(facecolor=STABLE_COLOR, label="stable intervals of the map")]
+
+
 def _critical_panel(ax, rec: StochasticRecord) -> list:
     """σc²(μ) on a log axis; returns legend handles."""
     ax.set_yscale("log")
     handles, drawn = _draw_curves(ax, rec)
     _set_ylim(ax, rec, drawn)
     handles += _limit_markers(ax, rec)
+    handles += _stable_bars(ax, rec)
     ax.set_ylabel(f"critical variance {SIGMA_C2}")
+    ax.set_title(rec.definition(), loc="left", fontsize="small")
     return handles
 
 

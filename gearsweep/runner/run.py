@@ -19,7 +19,7 @@ from pathlib import Path
 
 import gearsweep.runner.interrupt as interrupt
 from gearsweep.config import Study, dump_study
-from gearsweep.config.resources import estimate_bytes
+from gearsweep.config.resources import HELD_ONLY, estimate_bytes
 from gearsweep.models import get_model
 from gearsweep.records import StochasticRecord
 from gearsweep.runner.events import find_events
@@ -99,8 +99,8 @@ def _lock(out: Path) -> OutputLock:
 
 
 def _check_disk(study: Study, out: Path) -> None:
-    # every term but the kernels' work buffers (memory only) is written to the store
-    need = sum(n for term, n in estimate_bytes(study).items() if term != "kernel_buffers")
+    # every term but those held in memory only (work buffers, replicate batches) is written
+    need = sum(n for term, n in estimate_bytes(study).items() if term not in HELD_ONLY)
     free = shutil.disk_usage(out.parent).free
     if need > free:
         raise RunError(

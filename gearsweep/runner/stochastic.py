@@ -22,8 +22,13 @@ Steps
 3. **Critical values**: every class boundary of the map bisected to ``quadrature.tolerance``.
 4. **Monte Carlo**: N draws per cell; draws outside the parameter's range are not
    integrated and count as failed (status ``OUT_OF_RANGE``).
-5. **Critical variance** per mean: quadrature by root finding on R(σ); Monte Carlo by
-   bisection with common random numbers on the extreme draws.
+5. **Critical variance** per mean. ``batch_probability`` (gearsweep.analysis.batch): the
+   chaotic edges of the whole map bisected to ``quadrature.tolerance``; quadrature by root
+   finding on 1 − (1 − R(σ))^N = c, Monte Carlo from ``replicates`` batches of N pairs
+   (grid mean i: ``SeedSequence(seed, spawn_key=(BATCH_KEY, 0, i))``, curve mean k:
+   ``(BATCH_KEY, 1, k)``) on the map, the draws that decide each estimate checked by the
+   kernel. ``any_chaotic``: quadrature by root finding on R(σ) = r_tolerance; Monte Carlo by
+   bisection with common random numbers on the extreme draws of one batch.
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ import numpy as np
 from scipy import optimize
 from scipy.special import ndtri
 
+from gearsweep.analysis import batch
 from gearsweep.analysis import stochastic as sto
 from gearsweep.analysis.classify import is_chaotic
 from gearsweep.config import Study
@@ -59,6 +65,10 @@ MAP_SIGMAS = 8.0
 MAX_REFINE_ROUNDS = 60
 #: spawn-key offset of the verification draws (Monte Carlo children use one-element keys)
 VERIFY_KEY = 1 << 20
+#: spawn key of the replicate batches of the batch criterion
+BATCH_KEY = 1 << 21
+#: rounds of kernel checks of the draws that decide the Monte Carlo σc (batch criterion)
+CHECK_ROUNDS = 3
 
 
 @dataclass
@@ -252,7 +262,7 @@ class StochasticDriver:
         self, m: sto.LLEMap, lo: float, hi: float, last: dict, log: list
     ) -> QuadratureRecord:
         """Verified quadrature statistics of every cell."""
-        conf = self.spec.critical_variance.confidence
+        conf = self.spec.critical_variance.interval_confidence
         shape = (len(self.means), len(self.variances))
         out = {k: np.full(shape, np.nan) for k in _QUAD_CELL}
         out.update({k: np.full(shape + (2,), np.nan) for k in _QUAD_CI})
@@ -272,6 +282,7 @@ class StochasticDriver:
         return QuadratureRecord(
             **out,
             critical_variance=np.full(n, np.nan),
+            critical_variance_ci=np.full((n, 2), np.nan),
             verification_rounds=np.array([last[i].rounds if i in last else 0 for i in range(n)]),
             disagreements=np.array([last[i].disagreements if i in last else 0 for i in range(n)]),
             verification_values=cat(lambda d: d[2]),
@@ -355,7 +366,7 @@ class StochasticDriver:
         return self._mc_record(values, res)
 
     def _mc_record(self, values: np.ndarray, res: dict) -> MonteCarloRecord:
-        conf = self.spec.critical_variance.confidence
+        conf = self.spec.critical_variance.interval_confidence
         shape = values.shape[:2]
         cell = {k: np.full(shape, np.nan) for k in ("chaotic_index", "lle_mean", "lle_std")}
         ci = {k: np.full(shape + (2,), np.nan) for k in _QUAD_CI}
@@ -375,6 +386,8 @@ class StochasticDriver:
             **ci,
             n_valid=n_valid,
             critical_variance=np.full(shape[0], np.nan),
+            critical_variance_ci=np.full((shape[0], 2), np.nan),
+            critical_variance_band=np.full((shape[0], 2), np.nan),
             sample_values=values,
             sample_lle=res["lle"],
             sample_motion=res["motion"],
@@ -438,15 +451,29 @@ class StochasticDriver:
         if critical_values:
             q = self.spec.quadrature
             m = self._bisect(m, "class", lambda mm: sto.refine_candidates(mm, q.tolerance))
+        batched = self.spec.critical_variance.criterion == "batch_probability"
+        if batched:
+            m, sigmas = self.batch_sigmas(m, lo, hi)
+            if critical_values:  # class boundaries the edge bisection and checks added
+                size = m.values.size
+                m = self._bisect(m, "class", lambda mm: sto.refine_candidates(mm, q.tolerance))
+                if m.values.size != size:
+                    sigmas = self._batch_estimates(m, lo, hi)
         if "quadrature" in self.methods:
             quad = self.quadrature(m, lo, hi, last, log)
         children = self.children()
         mc = self.monte_carlo(children) if "monte_carlo" in self.methods else None
         curve = CriticalCurveRecord(self.curve_means)
+        if batched:
+            self._store_batch_sigmas(sigmas, mc, quad, curve)
+            return self._record(m, lo, hi, mc, quad, curve)
+        no_interval = np.full((len(self.curve_means), 2), np.nan)  # any_chaotic: none
         if quad is not None:
             quad.critical_variance = self.quadrature_sigma(m, self.means, lo, hi) ** 2
             curve.variance_quadrature = self.quadrature_sigma(m, self.curve_means, lo, hi) ** 2
+            curve.variance_quadrature_ci = no_interval
         if mc is not None:
+            curve.variance_monte_carlo_band = curve.variance_monte_carlo_ci = no_interval
             nv, n_cells = len(self.variances), len(self.means) * len(self.variances)
             jmax = int(np.argmax(self.variances))
             grid_seeds = [children[i * nv + jmax] for i in range(len(self.means))]
@@ -460,10 +487,132 @@ class StochasticDriver:
             )
         return self._record(m, lo, hi, mc, quad, curve)
 
+    # -- 5b. critical variance by the batch criterion ------------------------------------
+
+    @property
+    def batch_size(self) -> int:
+        n = self.spec.critical_variance.batch_size
+        return int(self.spec.samples if n is None else n)
+
+    def batch_uniforms(self, which: int, index: int) -> np.ndarray:
+        """(K, N) uniforms of the replicate batches of grid mean ``index`` (which 0) or curve
+        mean ``index`` (which 1): ``SeedSequence(seed, spawn_key=(BATCH_KEY, which, index))``."""
+        cv = self.spec.critical_variance
+        seq = np.random.SeedSequence(self.spec.seed, spawn_key=(BATCH_KEY, which, index))
+        return batch.replicate_uniforms(seq, cv.replicates, self.batch_size)
+
+    def _batch_estimates(self, m: sto.LLEMap, lo: float, hi: float) -> dict:
+        """Both methods' σc of every grid and curve mean on the map ``m``."""
+        cv = self.spec.critical_variance
+        level = batch.batch_level(cv.confidence, self.batch_size)
+        z_cover = float(ndtri(1.0 - 0.005 * level))
+        intervals = sto.chaotic_intervals(m)
+        out: dict = {"quadrature": {}, "monte_carlo": {}}
+        for which, mus in ((0, self.means), (1, self.curve_means)):
+            for k, mu in enumerate(mus):
+                mu = float(mu)
+                if "quadrature" in self.methods:
+                    sigma_max = min(mu - lo, hi - mu) / z_cover
+                    q = (float("nan"), (float("nan"), float("nan")))
+                    if sigma_max > 0:
+                        q = batch.critical_sigma_batch_quadrature(
+                            m, intervals, self.spec.distribution, mu, level, self.lower, sigma_max
+                        )
+                    out["quadrature"][which, k] = q
+                if "monte_carlo" in self.methods:
+                    out["monte_carlo"][which, k] = batch.batch_replicates(
+                        intervals,
+                        self.spec.distribution,
+                        mu,
+                        self.batch_uniforms(which, k),
+                        self.lower,
+                        (lo, hi),
+                        cv.confidence,
+                        cv.interval_confidence,
+                    )
+        return out
+
+    def batch_sigmas(self, m: sto.LLEMap, lo: float, hi: float) -> tuple[sto.LLEMap, dict]:
+        """σc of both methods by the batch criterion, on a map whose chaotic edges are
+        bisected to ``quadrature.tolerance`` over its whole range (the draws of wide batches
+        reach beyond the cover of the variance grid), with the draws that decide each Monte
+        Carlo estimate checked by the kernel: a decisive draw the kernel finds non-chaotic
+        is added to the map, its edges bisected again, and every σc computed anew (up to
+        ``CHECK_ROUNDS`` times)."""
+        tol = self.spec.quadrature.tolerance
+        m = self._bisect(m, "sigma_edges", lambda mm: sto.chaotic_flag_candidates(mm, tol, lo, hi))
+        self.calls.setdefault("sigma_check", 0)
+        self.batch_disagreements = 0
+        checked: set[float] = set()
+        for round_ in range(CHECK_ROUNDS + 1):
+            sigmas = self._batch_estimates(m, lo, hi)
+            if round_ == CHECK_ROUNDS:
+                break
+            draws = [
+                batch.decisive_draws(
+                    sto.chaotic_intervals(m),
+                    self.spec.distribution,
+                    float(mus[k]),
+                    self.batch_uniforms(which, k),
+                    self.lower,
+                    est.sigma,
+                )
+                for (which, k), est in sigmas["monte_carlo"].items()
+                for mus in ((self.means, self.curve_means)[which],)
+            ]
+            x = np.unique(np.concatenate(draws)) if draws else np.empty(0)
+            x = np.array([v for v in x if float(v) not in checked])
+            if x.size == 0:
+                break
+            ev = self.evaluate(x, "sigma_check")
+            checked |= {float(v) for v in x}
+            wrong = ~ev.chaotic | (ev.status != st.OK)
+            if not wrong.any():
+                break
+            self.batch_disagreements += int(wrong.sum())
+            ok = ev.status == st.OK
+            m = self._merge(m, x[ok], ev.take(ok))
+            m = self._bisect(
+                m, "sigma_edges", lambda mm: sto.chaotic_flag_candidates(mm, tol, lo, hi)
+            )
+        return m, sigmas
+
+    def _store_batch_sigmas(self, sigmas: dict, mc, quad, curve: CriticalCurveRecord) -> None:
+        """σc → σc², intervals and band into the records (grid means, then the curve)."""
+        sizes = (len(self.means), len(self.curve_means))
+
+        def squared(method: str, which: int, part) -> np.ndarray:
+            rows = [part(sigmas[method][which, i]) for i in range(sizes[which])]
+            arr = np.asarray(rows, dtype=float).reshape(sizes[which], -1 if rows else 1)
+            return (arr[:, 0] if arr.shape[1] == 1 else arr) ** 2
+
+        if quad is not None:
+            sigma, bounds = (lambda q: (q[0],)), (lambda q: q[1])
+            quad.critical_variance = squared("quadrature", 0, sigma)
+            quad.critical_variance_ci = squared("quadrature", 0, bounds)
+            curve.variance_quadrature = squared("quadrature", 1, sigma)
+            curve.variance_quadrature_ci = squared("quadrature", 1, bounds)
+        if mc is not None:
+            sigma, ci, band = (lambda e: (e.sigma,)), (lambda e: e.interval), (lambda e: e.band)
+            mc.critical_variance = squared("monte_carlo", 0, sigma)
+            mc.critical_variance_ci = squared("monte_carlo", 0, ci)
+            mc.critical_variance_band = squared("monte_carlo", 0, band)
+            curve.variance_monte_carlo = squared("monte_carlo", 1, sigma)
+            curve.variance_monte_carlo_ci = squared("monte_carlo", 1, ci)
+            curve.variance_monte_carlo_band = squared("monte_carlo", 1, band)
+
     def _record(self, m, lo, hi, mc, quad, curve) -> StochasticRecord:
+        cv = self.spec.critical_variance
+        batched = cv.criterion == "batch_probability"
         symbol, unit = parameter_labels(self.model, self.spec.parameter)
         status = np.where(np.isfinite(m.lle), st.OK, st.NONFINITE)
         notes = []
+        if batched and getattr(self, "batch_disagreements", 0):
+            notes.append(
+                f"{self.batch_disagreements} draws that decided a Monte Carlo σc were not "
+                "chaotic by the kernel where the map said so; they were added to the map and "
+                "σc computed again"
+            )
         failed = mc.n_failed if mc is not None else 0
         if failed:
             notes.append(
@@ -478,7 +627,10 @@ class StochasticDriver:
             distribution=self.spec.distribution,
             method=self.spec.method,
             criterion=self.spec.critical_variance.criterion,
-            confidence=self.spec.critical_variance.confidence,
+            confidence=self.spec.critical_variance.interval_confidence,
+            batch_confidence=cv.confidence,
+            batch_size=self.batch_size if batched else 0,
+            replicates=cv.replicates if batched else 0,
             r_tolerance=self.spec.critical_variance.r_tolerance,
             samples=self.spec.samples,
             seed=self.spec.seed,

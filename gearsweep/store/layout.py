@@ -30,7 +30,7 @@ from typing import Any
 #: spectra and the 0–1 test per point, cases (`/sweep/<case>/<direction>`), maps (`/map/…`),
 #: the observables of kept histories. Version 4: the range of every switching function per
 #: point (`switch_range`, grazing) and the bifurcation events of each line (`/events`).
-SCHEMA_VERSION = 4
+SCHEMA_VERSION = 5
 
 NAN = math.nan
 
@@ -629,6 +629,18 @@ def _stats(prefix: str, source: str, when: str | None, method: str) -> tuple[Dat
             when=when,
         )
     )
+    out.append(
+        _f(
+            prefix + "critical_variance_ci",
+            ("mean", "bound"),
+            _V,
+            f"interval of σc² ({method}; `batch_probability`: Monte Carlo the order-statistics "
+            "interval of the c-quantile at the interval confidence, 0 or NaN for an open end; "
+            "quadrature the bounds from the map's resolution; NaN under `any_chaotic`)",
+            f"{source}.critical_variance_ci",
+            when=when,
+        )
+    )
     return tuple(out)
 
 
@@ -653,6 +665,15 @@ STOCHASTIC = GroupSpec(
             scale=True,
         ),
         *_stats("", "primary", None, "primary method"),
+        _f(
+            "critical_variance_band",
+            ("mean", "bound"),
+            _V,
+            "10–90 % band of σc² over the Monte Carlo replicate batches (`batch_probability`; "
+            "NaN under `any_chaotic`)",
+            "monte_carlo.critical_variance_band",
+            when="monte_carlo",
+        ),
         _i(
             "n_valid",
             "i8",
@@ -869,6 +890,30 @@ STOCHASTIC = GroupSpec(
             "curve.variance_quadrature",
             when="quadrature",
         ),
+        _f(
+            "critical_curve/variance_monte_carlo_band",
+            ("curve", "bound"),
+            _V,
+            "10–90 % band of the Monte Carlo replicate batches' σc²(μ)",
+            "curve.variance_monte_carlo_band",
+            when="monte_carlo",
+        ),
+        _f(
+            "critical_curve/variance_monte_carlo_ci",
+            ("curve", "bound"),
+            _V,
+            "order-statistics interval of the Monte Carlo σc²(μ) (0 or NaN: open end)",
+            "curve.variance_monte_carlo_ci",
+            when="monte_carlo",
+        ),
+        _f(
+            "critical_curve/variance_quadrature_ci",
+            ("curve", "bound"),
+            _V,
+            "map-resolution bounds of the quadrature σc²(μ)",
+            "curve.variance_quadrature_ci",
+            when="quadrature",
+        ),
     ),
     tuple(
         AttrSpec(name, kind, text, source=name)
@@ -880,8 +925,15 @@ STOCHASTIC = GroupSpec(
             ("distribution", "str", "normal, truncated_normal or uniform"),
             ("method", "str", "monte_carlo, quadrature or both"),
             ("primary_method", "str", "the method at the SPEC paths"),
-            ("criterion", "str", "critical-variance criterion"),
-            ("confidence", "float", "confidence of every interval"),
+            ("criterion", "str", "critical-variance criterion (batch_probability, any_chaotic)"),
+            ("confidence", "float", "coverage of every interval (`interval_confidence`)"),
+            (
+                "batch_confidence",
+                "float",
+                "c of `batch_probability`: P(batch holds a chaotic pair) at σc²",
+            ),
+            ("batch_size", "int", "N of `batch_probability`: pairs per batch"),
+            ("replicates", "int", "Monte Carlo replicate batches per mean"),
             ("r_tolerance", "float", "quadrature σc: level of R that counts as reached"),
             ("samples", "int", "Monte Carlo draws per cell"),
             ("seed", "int", "root of the SeedSequence of every draw"),

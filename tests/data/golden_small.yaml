@@ -21,7 +21,9 @@ stochastic:
   samples: 40
   seed: 42
   method: both
-  critical_variance: {means: [1.6]}
+  # the seed's criterion, as when the golden numbers were written (the batch criterion has
+  # its own tests: tests/test_batch_criterion.py, tests/test_stochastic_runner.py)
+  critical_variance: {criterion: any_chaotic, means: [1.6]}
   quadrature:
     grid_points: 21
     range: [1.3, 1.95]
