@@ -403,6 +403,7 @@ def _info_stochastic(sto) -> list[str]:
             f"{np.nanmax(q.uncovered_mass):.2g}, outside the valid range up to "
             f"{np.nanmax(q.invalid_mass):.2g}"
         )
+    out.append(f"  {sto.definition()}")
     out.extend(f"  note: {n}" for n in sto.notes)
     return out
 

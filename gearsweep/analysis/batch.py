@@ -117,6 +117,7 @@ def critical_sigma_batch_quadrature(
     level: float,
     lower: float | None,
     sigma_max: float,
+    unknown: list | None = None,
 ) -> tuple[float, tuple[float, float]]:
     """σc and its map-resolution interval by quadrature: roots of R(σ) = level.
 
@@ -127,14 +128,18 @@ def critical_sigma_batch_quadrature(
     kind, lower : distribution family and the parameter's lower bound
     mean : μ, parameter unit
     level : r* of :func:`batch_level`
-    sigma_max : largest σ considered (the caller keeps the mass outside the map negligible)
+    sigma_max : largest σ considered
+    unknown : parameter intervals inside the valid range that the map does not cover (beyond
+        its ends); σc treats them as not chaotic, σ_low as chaotic, so that the interval
+        also holds what the map cannot say
 
     Returns
     -------
-    (σc, (σ_low, σ_high)) : σ_low from the outer intervals (more chaos, reached sooner),
-    σ_high from the inner ones; NaN where not reached up to `sigma_max`
+    (σc, (σ_low, σ_high)) : σ_low from the outer intervals and the unknown ones (more chaos,
+    reached sooner), σ_high from the inner ones; NaN where not reached up to `sigma_max`
     """
     inner, outer = chaotic_interval_bounds(m)
+    outer = outer + list(unknown or [])
     out = []
     for ivs in (intervals, outer, inner):
         out.append(
@@ -178,8 +183,8 @@ class BatchEstimate:
 
     ``sigma`` σ̂c(c); ``band`` (σ̂c(0.1), σ̂c(0.9)); ``interval`` the order-statistics
     interval of the c-quantile at the interval confidence (0.0 / NaN for an open end);
-    ``sigma_max`` the largest σ at which every draw of every batch stays inside the map and
-    the parameter's valid range; ``first_chaotic`` (K,) each batch's first-chaotic σ.
+    ``sigma_max`` the largest σ considered; ``first_chaotic`` (K,) each batch's first-chaotic
+    σ.
     """
 
     sigma: float
@@ -326,6 +331,7 @@ def batch_replicates(
     map_range: tuple[float, float],
     confidence: float,
     interval_confidence: float,
+    sigma_max: float | None = None,
 ) -> BatchEstimate:
     """Monte Carlo σc of one mean from K batches (see the module docstring).
 
@@ -339,6 +345,9 @@ def batch_replicates(
         the parameter's valid range)
     confidence : c of the criterion
     interval_confidence : coverage of the order-statistics interval
+    sigma_max : largest σ considered; default: while every draw lies inside `map_range` and
+        the parameter's valid range. Given, draws beyond the map count as not chaotic, as
+        the quadrature's σc counts the mass there
 
     Returns
     -------
@@ -350,7 +359,8 @@ def batch_replicates(
     if _chaotic_at(intervals, np.array([float(mean)]))[0]:
         return BatchEstimate(0.0, (0.0, 0.0), (0.0, 0.0), 0.0, np.zeros(k))
     z = _linear_offsets(kind, u)
-    sigma_max = _sigma_max(kind, mean, u, lower, lo, hi, z)
+    if sigma_max is None:
+        sigma_max = _sigma_max(kind, mean, u, lower, lo, hi, z)
     if not sigma_max > 0.0:
         nan = float("nan")
         return BatchEstimate(nan, (nan, nan), (nan, nan), sigma_max, np.full(k, nan))

@@ -505,18 +505,33 @@ class StochasticDriver:
         """Both methods' σc of every grid and curve mean on the map ``m``."""
         cv = self.spec.critical_variance
         level = batch.batch_level(cv.confidence, self.batch_size)
-        z_cover = float(ndtri(1.0 - 0.005 * level))
+        # σ up to where the mass beyond the map is r*/2 on either side: there the map's σc
+        # treats it as not chaotic and the interval's lower end as chaotic
+        z_cover = float(-ndtri(0.5 * level))
+        unknown = []
+        if self.lower is None or self.lower < lo:
+            unknown.append((-np.inf if self.lower is None else float(self.lower), lo))
+        if self.upper is None or self.upper > hi:
+            unknown.append((hi, np.inf if self.upper is None else float(self.upper)))
         intervals = sto.chaotic_intervals(m)
         out: dict = {"quadrature": {}, "monte_carlo": {}}
         for which, mus in ((0, self.means), (1, self.curve_means)):
             for k, mu in enumerate(mus):
                 mu = float(mu)
+                # both methods stop at the same σ (their "not reached" means the same)
+                sigma_max = min(mu - lo, hi - mu) / z_cover
                 if "quadrature" in self.methods:
-                    sigma_max = min(mu - lo, hi - mu) / z_cover
                     q = (float("nan"), (float("nan"), float("nan")))
                     if sigma_max > 0:
                         q = batch.critical_sigma_batch_quadrature(
-                            m, intervals, self.spec.distribution, mu, level, self.lower, sigma_max
+                            m,
+                            intervals,
+                            self.spec.distribution,
+                            mu,
+                            level,
+                            self.lower,
+                            sigma_max,
+                            unknown,
                         )
                     out["quadrature"][which, k] = q
                 if "monte_carlo" in self.methods:
@@ -529,6 +544,7 @@ class StochasticDriver:
                         (lo, hi),
                         cv.confidence,
                         cv.interval_confidence,
+                        sigma_max,
                     )
         return out
 
