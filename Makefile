@@ -30,7 +30,7 @@ run: $(STAMP)
 # compiled kernel or a session fixture stay together; TEST_JOBS=0 runs it in this process
 TEST_JOBS ?= auto
 test: $(STAMP_DEV)
-	$(PY) -m pytest -q -n $(TEST_JOBS) --dist loadfile
+	$(PY) -m pytest -q -n $(TEST_JOBS) --dist loadfile --durations=25
 
 test-slow: $(STAMP_DEV)
 	$(PY) -m pytest -q -m slow -n $(TEST_JOBS) --dist loadfile
