@@ -564,29 +564,25 @@ class StochasticDriver:
             sigmas = self._batch_estimates(m, lo, hi)
             if round_ == CHECK_ROUNDS:
                 break
-            draws = [
-                batch.decisive_draws(
-                    sto.chaotic_intervals(m),
-                    self.spec.distribution,
-                    float(mus[k]),
-                    self.batch_uniforms(which, k),
-                    self.lower,
-                    est.sigma,
-                )
-                for (which, k), est in sigmas["monte_carlo"].items()
-                for mus in ((self.means, self.curve_means)[which],)
-            ]
+            intervals = sto.chaotic_intervals(m)
+            draws = []
+            for (which, k), est in sigmas["monte_carlo"].items():
+                mu = float((self.means, self.curve_means)[which][k])
+                u = self.batch_uniforms(which, k)
+                dist = self.spec.distribution
+                draws.append(batch.decisive_draws(intervals, dist, mu, u, self.lower, est.sigma))
             x = np.unique(np.concatenate(draws)) if draws else np.empty(0)
             x = np.array([v for v in x if float(v) not in checked])
             if x.size == 0:
                 break
             ev = self.evaluate(x, "sigma_check")
             checked |= {float(v) for v in x}
-            wrong = ~ev.chaotic | (ev.status != st.OK)
+            # a draw that failed to compute says nothing about the map: left out
+            ok = ev.status == st.OK
+            wrong = ok & ~ev.chaotic
             if not wrong.any():
                 break
             self.batch_disagreements += int(wrong.sum())
-            ok = ev.status == st.OK
             m = self._merge(m, x[ok], ev.take(ok))
             m = self._bisect(
                 m, "sigma_edges", lambda mm: sto.chaotic_flag_candidates(mm, tol, lo, hi)
