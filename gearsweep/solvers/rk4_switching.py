@@ -516,33 +516,11 @@ def _event_map(tau, y, V, e, p, s, i, k, gw):
 
 
 @kernel_function
-def _substeps(
-    y,
-    V,
-    tau0,
-    h,
-    p,
-    s,
-    g,
-    ge,
-    gend,
-    crossed,
-    ew,
-    ynew,
-    Vnew,
-    wy,
-    wV,
-    ytmp,
-    Vtmp,
-    jac,
-    k,
-    max_switches,
-    info,
-):
+def _substeps(y, V, tau0, h, p, s, k, max_switches, info):
     """:func:`_substeps_body` on copies of (y, V, s, info) and scratch of its own on this
     function's stack: the arrays a caller passes may alias each other as far as LLVM knows, its
     own it can keep in registers (1.2× on a step with an event; the same operations, so the
-    same numbers to the last bit). The caller's scratch arrays (g, ge, ...) are not written."""
+    same numbers to the last bit)."""
     yl = stack_array_1d(DIM)
     Vl = stack_array_2d(DIM, N_TANGENT)
     sl = stack_array_1d(N_SWITCH_ALLOC)
@@ -777,29 +755,7 @@ def _step(
         # while sliding, the sub-steps watch for the end of the sliding
         crossing = _crossed(ge, s) or _sliding_surface(s) >= 0
     if crossing:
-        return _substeps(
-            y,
-            V,
-            tau,
-            h,
-            p,
-            s,
-            g,
-            ge,
-            gend,
-            crossed,
-            ew,
-            ynew,
-            Vnew,
-            wy,
-            wV,
-            ytmp,
-            Vtmp,
-            jac,
-            k,
-            max_switches,
-            info,
-        )
+        return _substeps(y, V, tau, h, p, s, k, max_switches, info)
     for i in range(DIM):
         y[i] = ynew[i]
         for c in range(k):
@@ -1544,17 +1500,6 @@ def _ensemble_periods(
     Vl = stack_array_2d(DIM, N_TANGENT)
     s = stack_array_1d(N_SWITCH_ALLOC)
     g = stack_array_1d(N_SWITCH_ALLOC)
-    ge = stack_array_1d(N_SWITCH_ALLOC)
-    gend = stack_array_1d(N_SWITCH_ALLOC)
-    crossed = stack_array_1d(N_SWITCH_ALLOC)
-    ynew = stack_array_1d(DIM)
-    Vnew = stack_array_2d(DIM, N_TANGENT)
-    wy = stack_array_2d(4, DIM)
-    wV = stack_array_3d(4, DIM, N_TANGENT)
-    ytmp = stack_array_1d(DIM)
-    Vtmp = stack_array_2d(DIM, N_TANGENT)
-    jac = stack_array_2d(DIM, DIM)
-    ew = stack_array_2d(3, N_EXCITATION_ALLOC)
     info = stack_array_1d(2)
     lsum = stack_array_1d(N_TANGENT)
     rgrad = stack_array_1d(GRAD_LEN)
@@ -1675,29 +1620,7 @@ def _ensemble_periods(
                         Vl[i, c] = V[i, c, m]
                 for i in range(N_SWITCH):
                     s[i] = S[i, m]
-                ev = _substeps(
-                    y,
-                    Vl,
-                    TAU[m],
-                    H[m],
-                    PR[m],
-                    s,
-                    g,
-                    ge,
-                    gend,
-                    crossed,
-                    ew,
-                    ynew,
-                    Vnew,
-                    wy,
-                    wV,
-                    ytmp,
-                    Vtmp,
-                    jac,
-                    k,
-                    max_switches,
-                    info,
-                )
+                ev = _substeps(y, Vl, TAU[m], H[m], PR[m], s, k, max_switches, info)
                 for i in range(DIM):
                     Y[i, m] = y[i]
                     for c in range(k):
