@@ -501,8 +501,12 @@ class StochasticDriver:
         seq = np.random.SeedSequence(self.spec.seed, spawn_key=(BATCH_KEY, which, index))
         return batch.replicate_uniforms(seq, cv.replicates, self.batch_size)
 
-    def _batch_estimates(self, m: sto.LLEMap, lo: float, hi: float) -> dict:
-        """Both methods' σc of every grid and curve mean on the map ``m``."""
+    def _batch_estimates(
+        self, m: sto.LLEMap, lo: float, hi: float, methods: tuple[str, ...] | None = None
+    ) -> dict:
+        """σc of every grid and curve mean on the map ``m``, by ``methods`` (default: the
+        study's)."""
+        methods = self.methods if methods is None else methods
         cv = self.spec.critical_variance
         level = batch.batch_level(cv.confidence, self.batch_size)
         # σ up to where the mass beyond the map is r*/2 on either side: there the map's σc
@@ -520,7 +524,7 @@ class StochasticDriver:
                 mu = float(mu)
                 # both methods stop at the same σ (their "not reached" means the same)
                 sigma_max = min(mu - lo, hi - mu) / z_cover
-                if "quadrature" in self.methods:
+                if "quadrature" in methods:
                     q = (float("nan"), (float("nan"), float("nan")))
                     if sigma_max > 0:
                         q = batch.critical_sigma_batch_quadrature(
@@ -534,7 +538,7 @@ class StochasticDriver:
                             unknown,
                         )
                     out["quadrature"][which, k] = q
-                if "monte_carlo" in self.methods:
+                if "monte_carlo" in methods:
                     out["monte_carlo"][which, k] = batch.batch_replicates(
                         intervals,
                         self.spec.distribution,
@@ -560,10 +564,10 @@ class StochasticDriver:
         self.calls.setdefault("sigma_check", 0)
         self.batch_disagreements = 0
         checked: set[float] = set()
-        for round_ in range(CHECK_ROUNDS + 1):
-            sigmas = self._batch_estimates(m, lo, hi)
-            if round_ == CHECK_ROUNDS:
-                break
+        # the checks need only the Monte Carlo estimates; both methods once, on the final map
+        rounds = CHECK_ROUNDS if "monte_carlo" in self.methods else 0
+        for _ in range(rounds):
+            sigmas = self._batch_estimates(m, lo, hi, ("monte_carlo",))
             intervals = sto.chaotic_intervals(m)
             draws = []
             for (which, k), est in sigmas["monte_carlo"].items():
@@ -587,7 +591,7 @@ class StochasticDriver:
             m = self._bisect(
                 m, "sigma_edges", lambda mm: sto.chaotic_flag_candidates(mm, tol, lo, hi)
             )
-        return m, sigmas
+        return m, self._batch_estimates(m, lo, hi)
 
     def _store_batch_sigmas(self, sigmas: dict, mc, quad, curve: CriticalCurveRecord) -> None:
         """σc → σc², intervals and band into the records (grid means, then the curve)."""
