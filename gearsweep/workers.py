@@ -30,8 +30,11 @@ def _watch_parent(parent_pid: int) -> None:
 
 
 def init_worker(parent_pid: int) -> None:
-    """Run at the start of every loky worker (its ``initializer``)."""
+    """Run at the start of every local worker (its executor's ``initializer``)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides what Ctrl-C stops
+    # a forked worker inherits the run's SIGTERM handler (a flag only the parent reads):
+    # SIGTERM ends a worker, as in a fresh interpreter
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     try:
         ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
     except (OSError, AttributeError):  # not Linux: the watchdog alone

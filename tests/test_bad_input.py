@@ -321,6 +321,13 @@ CASES = [
     case("point-negative", sub("points: [{backlash: -1}]\n"), "points[0].backlash", "-1"),
     case("run-backend", sub("run: {backend: spark}\n"), "run.backend", "'spark'", "loky, dask"),
     case("run-jobs-1e30", sub("run: {jobs: 1e30}\n"), "run.jobs", "1e+30"),
+    case(
+        "run-start-method",
+        sub("run: {start_method: forkserver}\n"),
+        "run.start_method",
+        "'forkserver'",
+        "auto, fork, spawn",
+    ),
     # --set
     case(
         "set-bad-key-path",

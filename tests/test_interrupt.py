@@ -71,6 +71,20 @@ def group_members(pgid: int) -> list[int]:
     return pids
 
 
+def worker_processes(parent: int) -> list[int]:
+    """The worker processes of a run (its children, forked or loky's, not multiprocessing's
+    resource tracker)."""
+    pids = []
+    for pid in group_members(parent):
+        try:
+            fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == parent and b"tracker" not in _cmdline(pid):
+            pids.append(pid)
+    return pids
+
+
 def _cmdline(pid: int) -> bytes:
     try:
         return Path(f"/proc/{pid}/cmdline").read_bytes()
@@ -197,11 +211,16 @@ def test_sigkill_at_ten_random_moments(tmp_path, study_file, reference):
         _kill_and_resume(tmp_path, study_file, reference, float(delay))
 
 
-def test_a_killed_worker_costs_only_its_task(tmp_path, study_file, reference):
+@pytest.mark.parametrize("start", ["fork", "spawn"])
+def test_a_killed_worker_costs_only_its_task(tmp_path, study_file, reference, start):
     out = tmp_path / "w.h5"
-    proc = gearsweep("run", study_file, "--out", out, "-q", "-j", 2)
+    proc = gearsweep(
+        "run", study_file, "--out", out, "-q", "-j", 2, "--set", f"run.start_method={start}"
+    )
     wait_for_rows(out, proc, 20)
-    workers = [p for p in group_members(proc.pid) if b"LokyProcess" in _cmdline(p)]
+    workers = worker_processes(proc.pid)
+    if start == "spawn":
+        assert all(b"LokyProcess" in _cmdline(p) for p in workers)
     assert workers, "no worker process found"
     os.kill(workers[0], signal.SIGKILL)
     output = proc.communicate(timeout=300)[0].decode()

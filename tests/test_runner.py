@@ -224,6 +224,7 @@ def test_small_study_runs_in_process():
     study = small()
     assert estimated_seconds(study, 9) < 0.1
     assert effective_jobs(2, study, 9) == 1
+    assert effective_jobs(2, study, 9, start="fork") == 1
     big = small(solver={"steps_per_period": 256, "transient_periods": 500, "periods": 2000})
     assert effective_jobs(2, big, 401) == 2
 
@@ -231,6 +232,34 @@ def test_small_study_runs_in_process():
 def test_newer_schema_store_is_not_resumed(tmp_path):
     with pytest.raises(StoreError):
         open_store(tmp_path / "none.h5")
+
+
+def test_forked_and_spawned_workers_give_the_in_process_numbers(tmp_path):
+    """Local workers forked from the run process (its kernels loaded) and fresh loky
+    interpreters compute the same rows as one process, bit for bit."""
+    study = small(run={"batch_size": 2})
+    one = run_study(study, tmp_path / "one.h5", jobs=1, quiet=True)
+    for start in ("fork", "spawn"):
+        two = run_study(
+            small(run={"batch_size": 2, "start_method": start}),
+            tmp_path / f"{start}.h5",
+            jobs=2,
+            quiet=True,
+            auto_jobs=False,
+        )
+        with open_store(two.store) as r:
+            assert r.header().jobs_used == 2
+        assert_same_lines(one.store, two.store)
+
+
+def test_fork_start_is_refused_where_there_is_no_fork(tmp_path, monkeypatch):
+    import gearsweep.runner.pool as pool
+
+    monkeypatch.setattr(pool, "fork_available", lambda: False)
+    assert pool.resolve_start_method("auto") == "spawn"
+    with pytest.raises(RunError, match="run.start_method: 'fork' is not available"):
+        run_study(small(run={"start_method": "fork"}), tmp_path / "f.h5", jobs=2, quiet=True)
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_dask_backend_matches_loky(tmp_path):

@@ -24,8 +24,10 @@ from gearsweep.store.layout import KEPT_POINT, MAP, SCHEMA_VERSION, SWEEP_LINE
 
 #: rough cost of one RK4 step with one tangent vector (ns), for choosing the worker count only
 STEP_COST_NS = 40.0
-#: rough cost of starting one worker process (import numba, load the cached kernel), s
+#: rough cost of starting one fresh worker process (import numba, load the cached kernel), s
 WORKER_START_S = 1.0
+#: the same for a worker forked from the run process (its kernels already loaded), s
+FORK_START_S = 0.05
 
 
 @dataclass(frozen=True)
@@ -326,12 +328,16 @@ def estimated_seconds(study: Study, n_points: int, step_ns: float | None = None)
     return n_points * point_steps(study) * step_ns * 1e-9
 
 
-def effective_jobs(jobs: int, study: Study, n_points: int, step_ns: float | None = None) -> int:
+def effective_jobs(
+    jobs: int, study: Study, n_points: int, step_ns: float | None = None, start: str = "spawn"
+) -> int:
     """Workers actually used: none (in-process) when the work costs less than starting
-    them, else ``jobs``. The numbers do not depend on this choice."""
+    them twice over (``start``: ``fork`` or ``spawn``, see :mod:`gearsweep.runner.pool`),
+    else ``jobs``. The numbers do not depend on this choice."""
     if jobs <= 1 or n_points <= 1:
         return 1
-    if estimated_seconds(study, n_points, step_ns) < 2.0 * WORKER_START_S * jobs:
+    start_s = FORK_START_S if start == "fork" else WORKER_START_S
+    if estimated_seconds(study, n_points, step_ns) < 2.0 * start_s * jobs:
         return 1
     return jobs
 

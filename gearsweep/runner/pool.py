@@ -1,4 +1,11 @@
-"""Where tasks run: in-process, in joblib's loky worker processes, or on a Dask cluster.
+"""Where tasks run: in-process, in local worker processes, or on a Dask cluster.
+
+Local workers start in one of two ways (``run.start_method``): ``fork`` makes each a copy of
+the run process after it has loaded the kernels (no interpreter start, no imports, no kernel
+load: the worker computes at once; Linux), ``spawn`` starts fresh interpreters through
+joblib's loky executor (each pays 2.5-4 s of start-up, overlapped with the parent's own by
+:func:`prestart_workers`). ``auto`` takes ``fork`` where the platform has it. Measured side by
+side: benchmarks/README.md ("Two cores").
 
 :class:`TaskPool` runs tasks (see :mod:`gearsweep.runner.tasks`) and hands each result to a
 callback as it arrives; the callback may return follow-up tasks (the next segment of a
@@ -17,11 +24,13 @@ continuation line). What it guarantees, whatever the backend:
 
 from __future__ import annotations
 
+import multiprocessing
 import os
+import sys
 import threading
 from collections import deque
 from collections.abc import Callable, Iterable
-from concurrent.futures import FIRST_COMPLETED, Future, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
@@ -34,6 +43,38 @@ MAX_ATTEMPTS = 3
 #: how often the parent looks for signals while waiting for results, s
 POLL_S = 0.2
 OnResult = Callable[[Any, Any], Iterable[Any] | None]
+
+
+def fork_available() -> bool:
+    """Whether local workers can be forked here (Linux; macOS's system libraries are not safe
+    to use in a forked child, Windows has no fork)."""
+    return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+
+
+def resolve_start_method(method: str) -> str:
+    """``fork`` or ``spawn`` for the study's ``run.start_method`` (``auto``: ``fork`` where
+    :func:`fork_available`). Raises RunError for ``fork`` where there is none."""
+    if method == "auto":
+        return "fork" if fork_available() else "spawn"
+    if method == "fork" and not fork_available():
+        raise RunError(
+            f"run.start_method: 'fork' is not available on this platform ({sys.platform}); "
+            "use 'spawn' or 'auto'"
+        )
+    return method
+
+
+def _fork_executor(workers: int) -> ProcessPoolExecutor:
+    """Workers forked from this process: they inherit its loaded kernels and modules. The
+    executor forks all of them at its first task, before its own manager thread starts; they
+    never touch the store the parent has open, and leave through ``os._exit`` (no exit
+    handlers of the parent run in them)."""
+    return ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context("fork"),
+        initializer=init_worker,
+        initargs=(os.getpid(),),
+    )
 
 
 def _loky_executor(workers: int):
@@ -99,6 +140,7 @@ class TaskPool:
     backend : ``"loky"`` or ``"dask"``
     scheduler : Dask scheduler address; None starts a local cluster of ``jobs`` workers
     preload : (model name, exponents, ensemble) whose kernels each Dask worker loads first
+    start_method : ``fork`` or ``spawn`` (:func:`resolve_start_method`), local workers only
     """
 
     def __init__(
@@ -107,8 +149,10 @@ class TaskPool:
         backend: str = "loky",
         scheduler: str | None = None,
         preload: tuple[str, int, bool] | None = None,
+        start_method: str = "spawn",
     ) -> None:
         self.preload = preload
+        self.start_method = start_method
         self.jobs = int(jobs)
         self.backend = backend
         self.scheduler = scheduler
@@ -161,7 +205,10 @@ class TaskPool:
                 self._client.run(preload_kernels, *self.preload)
             self._executor = self._client.get_executor()
             return
-        self._executor = _loky_executor(self.workers)
+        if self.start_method == "fork":
+            self._executor = _fork_executor(self.workers)
+        else:
+            self._executor = _loky_executor(self.workers)
 
     def _stop(self, kill: bool) -> None:
         if self._client is not None:
@@ -169,6 +216,9 @@ class TaskPool:
             self._client = None
         elif self._executor is not None and kill:
             self._kill()
+        elif isinstance(self._executor, ProcessPoolExecutor):
+            # forked workers are this run's own (loky's reusable ones may serve the next run)
+            self._executor.shutdown(wait=True)
         self._executor = None
 
     def _kill(self) -> None:
@@ -176,6 +226,11 @@ class TaskPool:
         is failing while it kills (an internal race, harmless here: every result of those
         futures is discarded); its traceback would only alarm the user, so it is dropped."""
         self._pending.clear()
+        if isinstance(self._executor, ProcessPoolExecutor):
+            for process in list((self._executor._processes or {}).values()):
+                process.kill()
+            self._executor.shutdown(wait=True, cancel_futures=True)
+            return
         previous = threading.excepthook
 
         def quiet(args) -> None:

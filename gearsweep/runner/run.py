@@ -33,7 +33,7 @@ from gearsweep.runner.plan import (
     store_header,
     sweep_lines,
 )
-from gearsweep.runner.pool import RunError, TaskPool, prestart_workers
+from gearsweep.runner.pool import RunError, TaskPool, prestart_workers, resolve_start_method
 from gearsweep.runner.sweep import SweepDriver
 from gearsweep.solvers.point import ensemble_available, short_run, short_run_lanes
 from gearsweep.solvers.status import is_failure
@@ -333,12 +333,18 @@ def run_study(
     backend = backend or study.run.backend
     scheduler = scheduler or study.run.scheduler
     _check_backend(backend)
+    start = resolve_start_method(study.run.start_method)
     if (
         backend == "loky"
+        and start == "spawn"
         and jobs > 1
-        and (not auto_jobs or effective_jobs(jobs, study, kernel_calls_estimate(study)) > 1)
+        and (
+            not auto_jobs
+            or effective_jobs(jobs, study, kernel_calls_estimate(study), start=start) > 1
+        )
     ):
-        # the workers start while this process loads its kernels and plans
+        # fresh workers start while this process loads its kernels and plans (forked ones
+        # start after it, as its copies, in TaskPool)
         prestart_workers(
             jobs, study.model.name, study.analysis.lyapunov.exponents, wants_ensemble(study)
         )
@@ -352,14 +358,24 @@ def run_study(
                 return report
         _check_disk(study, out)
         return _run_locked(
-            study, out, jobs, backend, scheduler, resume, overwrite, quiet, command, auto_jobs
+            study,
+            out,
+            jobs,
+            backend,
+            scheduler,
+            resume,
+            overwrite,
+            quiet,
+            command,
+            auto_jobs,
+            start,
         )
     finally:
         lock.release()
 
 
 def _run_locked(
-    study, out, jobs, backend, scheduler, resume, overwrite, quiet, command, auto_jobs
+    study, out, jobs, backend, scheduler, resume, overwrite, quiet, command, auto_jobs, start
 ) -> RunReport:
     model = get_model(study.model.name)
     lines = sweep_lines(study)
@@ -367,7 +383,7 @@ def _run_locked(
     step_ns = measure_step_ns(study)
     used = jobs
     if backend == "loky" and auto_jobs:
-        used = effective_jobs(jobs, study, n_calls, step_ns)
+        used = effective_jobs(jobs, study, n_calls, step_ns, start=start)
     header = store_header(study, model, command, jobs, backend)
     groups = line_groups(study, model, lines) + point_groups(study, model)
     writer, resumed, note = _open_writer(study, out, resume, overwrite, header, groups)
@@ -391,7 +407,7 @@ def _run_locked(
                     study.analysis.lyapunov.exponents,
                     wants_ensemble(study),
                 )
-                with TaskPool(used, backend, scheduler, preload) as pool:
+                with TaskPool(used, backend, scheduler, preload, start) as pool:
                     pool.run(sweep.first_tasks(), sweep.on_result)
                     if wants_events(study, lines):
                         if bar is not None:
