@@ -57,6 +57,12 @@ own branch signs and events.
 Excitation values at the 2N+1 half-step times of one period are tabulated once when the
 excitation is T-periodic, so the regular step evaluates no transcendental function; every
 time-dependent function of the model then sees τ mod T.
+
+The two entry points (:func:`integrate_point`, :func:`integrate_ensemble`) release the GIL
+while they compute (``nogil``): the run process computes tasks beside its workers, and the
+executor's threads that hand the workers their next task must run meanwhile (while a kernel
+held the GIL, a worker that finished waited for the parent's task to end: 1.7 s idle of 6.6 on
+the 401-point sweep at ``-j 2``).
 """
 
 import math
@@ -822,7 +828,7 @@ def _renormalize(V, k, lsum, analysed, s, y, p, t_surface, rgrad, g):
     return OK
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate_point(
     y0,
     V0,
@@ -1309,7 +1315,7 @@ def _lane_snapshot(m, n_range, GMIN, GMAX, RMS2, obs_index, grange, rms):
         rms[m, i] = RMS2[obs_index[i], m]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate_ensemble(
     Y0,
     V0,
