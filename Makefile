@@ -42,6 +42,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_models.py
 	$(PY) benchmarks/bench_steps.py
 	$(PY) benchmarks/bench_ensemble.py
+	$(PY) benchmarks/bench_scaling.py
 
 lint: $(STAMP_DEV)
 	$(VENV)/bin/ruff check gearsweep tests benchmarks

@@ -80,6 +80,58 @@ def test_sbg_mesh_lanes_equal_scalar_through_chaos_and_a_partial_block():
     assert min(r.n_events for r in alone) > 100  # the lanes cross the kinks
 
 
+@pytest.mark.parametrize("lockstep", [False, True])
+def test_kernels_release_the_gil_while_they_compute(lockstep):
+    """A Python thread keeps running while a kernel computes in the main thread (the run
+    process hands out tasks to its workers while it computes its own). With the GIL held the
+    thread would only run in the call's Python prologue (well under the 25 % asserted of a
+    call of a tenth of a second or more)."""
+    import threading
+    import time
+
+    model = get_model("sbg_mesh")
+    prms = _points(model, MESH, "backlash", np.linspace(0.5, 1.9, 16 if lockstep else 1))
+    if lockstep:
+        kw = dict(steps_per_period=256, transient_periods=500, periods=1000)
+    else:
+        kw = dict(steps_per_period=256, transient_periods=2000, periods=6000)
+    _both(model, prms[:1], steps_per_period=8, transient_periods=0, periods=1)  # loaded
+    ticks = [0]
+    stop = threading.Event()
+
+    def count() -> None:
+        while not stop.is_set():
+            ticks[0] += 1
+
+    thread = threading.Thread(target=count, daemon=True)
+    thread.start()
+    try:
+        t0, n0 = time.perf_counter(), ticks[0]
+        time.sleep(0.05)  # the thread's rate with the GIL its own
+        rate = (ticks[0] - n0) / (time.perf_counter() - t0)
+        t0, n0 = time.perf_counter(), ticks[0]
+        if lockstep:
+            integrate_ensemble(
+                model,
+                [model.pack(p) for p in prms],
+                [model.period(p) for p in prms],
+                True,
+                [model.default_initial_state(p) for p in prms],
+                **kw,
+            )
+        else:
+            p = prms[0]
+            q, T, y = model.pack(p), model.period(p), model.default_initial_state(p)
+            integrate(model, q, T, True, y, **kw)
+        elapsed = time.perf_counter() - t0
+        ran = (ticks[0] - n0) / rate
+    finally:
+        stop.set()
+        thread.join()
+    assert elapsed > 0.05, elapsed  # long enough to tell
+    assert ran > 0.25 * elapsed, (ran, elapsed)
+
+
 def test_two_exponents_and_nonperiodic_excitation():
     """Two tangent vectors, and a force frequency incommensurate with the mesh frequency (the
     excitation evaluated at every step, not tabulated)."""
