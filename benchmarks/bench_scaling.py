@@ -121,9 +121,7 @@ def main() -> int:
         ceiling2: list[float] = []
         equal = True
         for r in range(args.rounds):
-            start.append(
-                _run(study, tmp / "one.h5", "-j", "1", *cut, "--set", "solver.periods=1")
-            )
+            start.append(_run(study, tmp / "one.h5", "-j", "1", *cut, "--set", "solver.periods=1"))
             for name, extra in runs.items():
                 out = tmp / f"{r}_{name.split(',')[-1].strip().replace(' ', '_')}.h5"
                 times[name].append(_run(study, out, *extra))

@@ -264,3 +264,24 @@ def test_batch_criterion_quadrature_inside_the_monte_carlo_band(tmp_path):
     # P(the 0.959 interval misses the quadrature at more than a third of the means) < 1e-3
     assert in_ci >= (2 * both) // 3, (in_ci, both)
     assert s.calls_by_phase["sigma_check"] > 0
+
+
+def test_repeated_values_are_integrated_once_with_the_same_numbers():
+    """The driver integrates a value that occurs several times once (σ² = 0 cells, repeated
+    draws): the results at every occurrence equal those of the values computed alone, and the
+    kernel calls counted are the distinct values."""
+    from gearsweep.runner.pool import TaskPool
+    from gearsweep.runner.stochastic import StochasticDriver
+    from gearsweep.runner.tasks import evaluate
+
+    study = resolve_study(RAW)
+    values = np.array([1.72, 1.9, 1.72, 1.55, 1.9, 1.72])
+    with TaskPool(1) as pool:
+        driver = StochasticDriver(pool, study)
+        ev = driver.evaluate(values, "test")
+    assert driver.calls["test"] == 3
+    alone = evaluate(study, study.stochastic.parameter, [1.72, 1.9, 1.55])
+    index = [0, 1, 0, 2, 1, 0]
+    for field in ("lle", "motion", "period", "status"):
+        assert np.array_equal(getattr(ev, field), getattr(alone, field)[index]), field
+    assert ev.chaotic[1] and not ev.chaotic[3]  # both kinds of motion among them

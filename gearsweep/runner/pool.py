@@ -24,6 +24,7 @@ continuation line). What it guarantees, whatever the backend:
 
 from __future__ import annotations
 
+import gc
 import multiprocessing
 import os
 import sys
@@ -65,16 +66,26 @@ def resolve_start_method(method: str) -> str:
 
 
 def _fork_executor(workers: int) -> ProcessPoolExecutor:
-    """Workers forked from this process: they inherit its loaded kernels and modules. The
-    executor forks all of them at its first task, before its own manager thread starts; they
-    never touch the store the parent has open, and leave through ``os._exit`` (no exit
-    handlers of the parent run in them)."""
-    return ProcessPoolExecutor(
-        max_workers=workers,
-        mp_context=multiprocessing.get_context("fork"),
-        initializer=init_worker,
-        initargs=(os.getpid(),),
-    )
+    """Workers forked from this process, now: they inherit its loaded kernels and modules.
+
+    The executor forks all of them at its first task, before its own manager thread starts.
+    They never touch the store this process has open: they leave through ``os._exit`` (no exit
+    handler of the parent runs in them), and their garbage collector never sees the objects
+    inherited from the parent (collected here first, then frozen while the workers fork), so
+    that no inherited HDF5 handle can be closed, and its file written, from a worker."""
+    gc.collect()
+    gc.freeze()
+    try:
+        executor = ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=multiprocessing.get_context("fork"),
+            initializer=init_worker,
+            initargs=(os.getpid(),),
+        )
+        executor.submit(os.getpid).result()  # the workers fork here
+    finally:
+        gc.unfreeze()
+    return executor
 
 
 def _loky_executor(workers: int):
@@ -206,7 +217,13 @@ class TaskPool:
             self._executor = self._client.get_executor()
             return
         if self.start_method == "fork":
-            self._executor = _fork_executor(self.workers)
+            try:
+                self._executor = _fork_executor(self.workers)
+            except (OSError, BrokenProcessPool) as exc:
+                raise RunError(
+                    f"could not fork {self.workers} worker process(es) ({exc}); "
+                    "run.start_method: spawn starts fresh ones instead"
+                ) from None
         else:
             self._executor = _loky_executor(self.workers)
 

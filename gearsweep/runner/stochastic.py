@@ -114,15 +114,26 @@ class StochasticDriver:
     # -- kernel calls ----------------------------------------------------------------------
 
     def evaluate(self, values: np.ndarray, phase: str) -> Evaluations:
-        """Kernel results at ``values`` (in order); counted under ``phase``."""
-        values = np.asarray(values, float)
+        """Kernel results at ``values`` (in order); counted under ``phase``.
+
+        A value that occurs more than once (bit for bit: every draw of a σ² = 0 cell is its
+        mean) is integrated once and its result repeated: the same inputs give the same numbers.
+        The kernel calls counted are the distinct values. Without repeats the tasks are those
+        of every value in order (their journal ids do not change)."""
+        values = np.ascontiguousarray(values, float)
+        _, first, inverse = np.unique(values.view(np.int64), return_index=True, return_inverse=True)
+        order = np.argsort(first)  # the distinct values in the order they first occur
+        rank = np.empty_like(order)
+        rank[order] = np.arange(order.size)
+        distinct = values[first[order]]
         tasks = [
-            EvaluateValues(self.study, self.spec.parameter, tuple(values[c : c + CHUNK].tolist()))
-            for c in range(0, len(values), CHUNK)
+            EvaluateValues(self.study, self.spec.parameter, tuple(distinct[c : c + CHUNK].tolist()))
+            for c in range(0, len(distinct), CHUNK)
         ]
         parts = self.pool.map(tasks, self.journal, self.progress)
-        self.calls[phase] = self.calls.get(phase, 0) + len(values)
-        return Evaluations.concatenate(parts)
+        self.calls[phase] = self.calls.get(phase, 0) + len(distinct)
+        ev = Evaluations.concatenate(parts)
+        return ev if distinct.size == values.size else ev.take(rank[inverse.reshape(-1)])
 
     def _merge(self, m: sto.LLEMap | None, x: np.ndarray, ev: Evaluations) -> sto.LLEMap:
         if m is None:

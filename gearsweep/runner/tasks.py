@@ -81,6 +81,8 @@ class _PointJob:
     wanted: int
     history: bool
     spectra: bool
+    #: the kernel's numbers only (LLE, motion, period, status): no RMS, no 0–1 test
+    lean: bool = False
 
     def options(self, study: Study, obs_index: list[int]) -> dict:
         """Keyword arguments of :func:`~gearsweep.solvers.point.integrate` but the history."""
@@ -93,7 +95,7 @@ class _PointJob:
             exponents=analysis.lyapunov.exponents,
             observables=obs_index,
             max_poincare=self.wanted,
-            rms=analysis.rms,
+            rms=analysis.rms and not self.lean,
             max_switches=sv.max_switches_per_step,
         )
 
@@ -128,6 +130,7 @@ def _prepare(
     y0: np.ndarray | None,
     history: bool,
     spectra: bool,
+    lean: bool = False,
 ) -> _PointJob:
     analysis = study.analysis
     if y0 is None:
@@ -142,7 +145,8 @@ def _prepare(
     else:
         stride, n_hist = 0, None
     keep = analysis.poincare.max_points
-    wanted = max(keep, min(solver.periods, ZERO_ONE_SAMPLES)) if analysis.zero_one else keep
+    zero_one = analysis.zero_one and not lean
+    wanted = max(keep, min(solver.periods, ZERO_ONE_SAMPLES)) if zero_one else keep
     return _PointJob(
         params,
         solver,
@@ -156,6 +160,7 @@ def _prepare(
         wanted,
         history,
         spectra,
+        lean,
     )
 
 
@@ -186,7 +191,7 @@ def _finish(model: Model, study: Study, job: _PointJob, res) -> tuple:
         switch_range=res.switch_range,
     )
     if res.status == st.OK:
-        if analysis.zero_one:
+        if analysis.zero_one and not job.lean:
             record.zero_one = zero_one_k(res.poincare)
         if (job.history or job.spectra) and res.history is not None:
             spec_index = [model.dim + model.observables.index(o) for o in spec.observables]
@@ -227,6 +232,7 @@ def compute_point(
     y0: np.ndarray | None,
     history: bool = False,
     spectra: bool = False,
+    lean: bool = False,
 ) -> tuple[PointRecord, np.ndarray | None, np.ndarray | None]:
     """Integrate and classify one point, with the analyses the study asks for (spectra, the
     0–1 test); never raises for a numerical failure.
@@ -240,6 +246,8 @@ def compute_point(
         state components, then every observable of the model); its spectra are computed
     spectra : compute the ``analysis.spectrum`` spectra of this point (a sweep point with
         ``spectrum.sweep``) from the first analysed periods, every step
+    lean : the kernel's LLE, motion, period and status only (no RMS, no 0–1 test: what a
+        stochastic study's draws need); those numbers are the same either way
 
     Returns
     -------
@@ -249,7 +257,7 @@ def compute_point(
     obs_index = [model.observables.index(o) for o in analysis.poincare.observables]
     t0 = time.perf_counter()
     try:
-        job = _prepare(model, study, params, solver, y0, history, spectra)
+        job = _prepare(model, study, params, solver, y0, history, spectra, lean)
         res = integrate(
             model,
             job.p,
@@ -272,22 +280,26 @@ def compute_point(
 
 
 def compute_points(
-    model: Model, study: Study, settings: list[tuple[dict, Solver]], spectra: bool = False
+    model: Model,
+    study: Study,
+    settings: list[tuple[dict, Solver]],
+    spectra: bool = False,
+    lean: bool = False,
 ) -> list[PointRecord]:
     """Records of independent points (each from its solver's initial state): the ensemble
     kernel for the points that may share a block (``solver.ensemble: auto``), lanes at a time,
     :func:`compute_point` for the rest. The records are those of :func:`compute_point` on each
     point, to the last bit; ``compute_s`` of a point in a block is the block's time shared.
 
-    ``settings`` : (params, solver) per point, in order. Checks for an interrupt between
-    blocks."""
+    ``settings`` : (params, solver) per point, in order; ``lean`` as in :func:`compute_point`.
+    Checks for an interrupt between blocks."""
     records: list[PointRecord | None] = [None] * len(settings)
     lanes_ok = model.lanes() > 1 and ensemble_available(model, study.analysis.lyapunov.exponents)
     groups: dict[tuple, list[tuple[int, _PointJob]]] = {}
     alone: list[int] = []
     for i, (params, solver) in enumerate(settings):
         try:
-            job = _prepare(model, study, params, solver, None, False, spectra)
+            job = _prepare(model, study, params, solver, None, False, spectra, lean)
         except Exception:  # compute_point records the failure with its message
             alone.append(i)
             continue
@@ -332,7 +344,9 @@ def compute_points(
     for i in sorted(alone):
         interrupt.check()
         params, solver = settings[i]
-        records[i] = compute_point(model, study, params, solver, None, spectra=spectra)[0]
+        records[i] = compute_point(model, study, params, solver, None, spectra=spectra, lean=lean)[
+            0
+        ]
     return records  # type: ignore[return-value]
 
 
@@ -507,7 +521,7 @@ def evaluate(study: Study, parameter: str, values) -> Evaluations:
         np.empty(n), np.empty(n, np.int8), np.empty(n, np.int32), np.empty(n, np.int32)
     )
     settings = [study.point_settings(parameter, value) for value in values]
-    for i, record in enumerate(compute_points(model, study, settings)):
+    for i, record in enumerate(compute_points(model, study, settings, lean=True)):
         out.lle[i] = record.lle
         out.motion[i], out.period[i], out.status[i] = record.motion, record.period, record.status
     return out

@@ -938,7 +938,11 @@ STOCHASTIC = GroupSpec(
             ("samples", "int", "Monte Carlo draws per cell"),
             ("seed", "int", "root of the SeedSequence of every draw"),
             ("map_range", "floats", "range of the LLE map"),
-            ("kernel_calls", "int", "kernel calls of the stochastic study"),
+            (
+                "kernel_calls",
+                "int",
+                "kernel calls of the stochastic study (distinct values: a repeated one is integrated once)",
+            ),
             ("calls_by_phase", "json", "kernel calls per phase"),
             ("failed_draws", "int", "Monte Carlo draws that failed or fell outside the range"),
             ("notes", "json", "what a reader of the numbers should know"),
