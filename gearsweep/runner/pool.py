@@ -65,6 +65,14 @@ def resolve_start_method(method: str) -> str:
     return method
 
 
+def _init_forked_worker(parent_pid: int) -> None:
+    """:func:`~gearsweep.workers.init_worker`, and a forked worker forgets a signal its
+    parent had noticed but not yet acted on (the parent stops the run; the worker's tasks must
+    not stop themselves as interrupted)."""
+    interrupt._requested = 0
+    init_worker(parent_pid)
+
+
 def _fork_executor(workers: int) -> ProcessPoolExecutor:
     """Workers forked from this process, now: they inherit its loaded kernels and modules.
 
@@ -79,7 +87,7 @@ def _fork_executor(workers: int) -> ProcessPoolExecutor:
         executor = ProcessPoolExecutor(
             max_workers=workers,
             mp_context=multiprocessing.get_context("fork"),
-            initializer=init_worker,
+            initializer=_init_forked_worker,
             initargs=(os.getpid(),),
         )
         executor.submit(os.getpid).result()  # the workers fork here
