@@ -941,7 +941,7 @@ STOCHASTIC = GroupSpec(
             (
                 "kernel_calls",
                 "int",
-                "kernel calls of the stochastic study (distinct values: a repeated one is integrated once)",
+                "kernel calls of the stochastic study (a value repeated in a phase is one call)",
             ),
             ("calls_by_phase", "json", "kernel calls per phase"),
             ("failed_draws", "int", "Monte Carlo draws that failed or fell outside the range"),
