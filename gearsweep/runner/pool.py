@@ -96,6 +96,25 @@ def _fork_executor(workers: int) -> ProcessPoolExecutor:
     return executor
 
 
+def _kill_forked(executor: ProcessPoolExecutor) -> None:
+    """Kill the forked workers of ``executor`` and shut it down, without waiting for anything
+    they were doing.
+
+    A worker killed while it writes a result leaves part of a message in the result pipe; the
+    executor's manager thread, reading it, would wait for the rest forever, because this
+    process holds the pipe's write end too (the pipe never reports its end), and
+    ``shutdown`` waits for that thread (so would the interpreter's exit). Closing this
+    process's write end once the workers are dead ends the read: the thread sees a broken
+    pool, fails the futures (their results are discarded) and stops."""
+    processes = list((executor._processes or {}).values())
+    for process in processes:
+        process.kill()
+    for process in processes:
+        process.join()
+    executor._result_queue._writer.close()
+    executor.shutdown(wait=True, cancel_futures=True)
+
+
 def _loky_executor(workers: int):
     from joblib.externals.loky import get_reusable_executor
 
@@ -247,14 +266,12 @@ class TaskPool:
         self._executor = None
 
     def _kill(self) -> None:
-        """Stop the loky workers at once. Loky's manager thread may trip over the futures it
+        """Stop the local workers at once. Loky's manager thread may trip over the futures it
         is failing while it kills (an internal race, harmless here: every result of those
         futures is discarded); its traceback would only alarm the user, so it is dropped."""
         self._pending.clear()
         if isinstance(self._executor, ProcessPoolExecutor):
-            for process in list((self._executor._processes or {}).values()):
-                process.kill()
-            self._executor.shutdown(wait=True, cancel_futures=True)
+            _kill_forked(self._executor)
             return
         previous = threading.excepthook
 
@@ -267,6 +284,15 @@ class TaskPool:
             self._executor.shutdown(wait=True, kill_workers=True)
         finally:
             threading.excepthook = previous
+
+    def _forked_worker_died(self) -> bool:
+        """Whether a forked worker is dead. The executor notices a dead worker itself, unless
+        the worker died while writing a result: then its manager thread waits for the rest
+        of the message (see :func:`_kill_forked`) and the futures never fail."""
+        if not isinstance(self._executor, ProcessPoolExecutor):
+            return False
+        processes = list((self._executor._processes or {}).values())
+        return any(process.exitcode is not None for process in processes)
 
     def _restart(self) -> None:
         self.restarts += 1
@@ -331,6 +357,10 @@ class TaskPool:
                     follow_ups(task, self._run_here(task))
                     continue
                 done, _ = wait(list(pending), timeout=POLL_S, return_when=FIRST_COMPLETED)
+                if not done and self._forked_worker_died():
+                    # died in the middle of writing a result: the executor cannot tell
+                    self._recover([], pending, submit, on_result)
+                    continue
             lost = []
             for fut in done:
                 task, attempt = pending.pop(fut)

@@ -1,0 +1,127 @@
+"""The task pool's forked workers when one dies in the middle of writing its result.
+
+A forked worker that is killed while it writes a result leaves part of a message in the result
+pipe; the executor's manager thread then waits for the rest. These tests put a worker in that
+state on purpose (it writes a message header promising more bytes than it sends) and check
+that leaving the pool, and a worker's death, are still handled at once.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import struct
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from gearsweep.runner.pool import TaskPool, fork_available
+from gearsweep.runner.tasks import execute
+
+pytestmark = pytest.mark.skipif(not fork_available(), reason="forked workers need Linux")
+
+#: how long a pool may take to stop or recover before the test calls it hung, s
+HANG_S = 30.0
+
+
+def _write_half_a_result() -> None:
+    """In a forked worker: write the start of a result message to the executor's result pipe
+    (a header announcing 1 MiB, then 16 bytes), as a worker killed mid-write leaves it."""
+    frame = sys._getframe()
+    while "result_queue" not in frame.f_locals:
+        frame = frame.f_back
+    writer = frame.f_locals["result_queue"]._writer
+    os.write(writer.fileno(), struct.pack("!i", 1 << 20) + b"x" * 16)
+
+
+class _HalfWritten:
+    """Writes half a result, says so through ``marker``, then dies (``die``) or waits."""
+
+    def __init__(self, marker: str, die: bool) -> None:
+        self.marker = marker
+        self.die = die
+
+    def run(self) -> str:
+        if Path(self.marker).exists():  # the second attempt computes normally
+            return "computed"
+        _write_half_a_result()
+        Path(self.marker).touch()
+        if self.die:
+            os.kill(os.getpid(), signal.SIGKILL)
+        time.sleep(3 * HANG_S)
+        return "never"
+
+    def failed(self, message: str) -> str:
+        return f"failed: {message}"
+
+
+def _wait_for(path: Path) -> None:
+    deadline = time.monotonic() + HANG_S
+    while not path.exists():
+        assert time.monotonic() < deadline, "the worker never started its task"
+        time.sleep(0.01)
+    time.sleep(0.3)  # the manager thread has read the header and waits for the rest
+
+
+def _unblock(executor) -> None:
+    """What the fix does, done by hand so that a failing test does not hang the session."""
+    queue = getattr(executor, "_result_queue", None)
+    if queue is not None:
+        queue._writer.close()
+
+
+class _Leave(Exception):
+    pass
+
+
+def test_leaving_the_pool_kills_a_worker_caught_writing_its_result(tmp_path):
+    marker = tmp_path / "written"
+    pool = TaskPool(jobs=2, start_method="fork")
+    seen: dict = {}
+
+    def run_and_leave() -> None:
+        try:
+            with pool:
+                seen["executor"] = pool._executor
+                pool._executor.submit(execute, _HalfWritten(str(marker), die=False))
+                _wait_for(marker)
+                raise _Leave  # what SIGTERM does: Interrupted raised inside the pool
+        except _Leave:
+            seen["left"] = True
+
+    thread = threading.Thread(target=run_and_leave, daemon=True)
+    thread.start()
+    thread.join(HANG_S)
+    hung = thread.is_alive()
+    if hung:
+        _unblock(seen["executor"])
+        thread.join(HANG_S)
+    assert not hung, "leaving the pool waited for a result the killed worker never finished"
+    assert seen.get("left")
+
+
+def test_a_worker_dying_while_writing_its_result_costs_only_its_task(tmp_path):
+    marker = tmp_path / "written"
+    pool = TaskPool(jobs=2, start_method="fork")
+    results: list = []
+    seen: dict = {}
+
+    def run() -> None:
+        with pool:
+            seen["executor"] = pool._executor
+            task = _HalfWritten(str(marker), die=True)
+            pool._run_parallel([task], lambda _task, result: results.append(result))
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    thread.join(HANG_S)
+    hung = thread.is_alive()
+    if hung:
+        _unblock(seen["executor"])
+        thread.join(HANG_S)
+    assert not hung, "the pool never noticed its worker had died"
+    assert results == ["computed"]
+    assert pool.restarts == 1
