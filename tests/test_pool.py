@@ -1,4 +1,5 @@
-"""The task pool's forked workers when one dies in the middle of writing its result.
+"""The task pool: where its tasks run, and its forked workers when one dies in the middle of
+writing its result.
 
 A forked worker that is killed while it writes a result leaves part of a message in the result
 pipe; the executor's manager thread then waits for the rest. These tests put a worker in that
@@ -58,6 +59,21 @@ class _HalfWritten:
         return f"failed: {message}"
 
 
+class _Here:
+    """Says where it ran: ``"here"`` in the test's process, else the worker's pid."""
+
+    def __init__(self, parent: int | None = None, seconds: float = 0.0) -> None:
+        self.parent = os.getpid() if parent is None else parent
+        self.seconds = seconds
+
+    def run(self) -> str | int:
+        time.sleep(self.seconds)
+        return "here" if os.getpid() == self.parent else os.getpid()
+
+    def failed(self, message: str) -> str:
+        return f"failed: {message}"
+
+
 def _wait_for(path: Path) -> None:
     deadline = time.monotonic() + HANG_S
     while not path.exists():
@@ -112,8 +128,8 @@ def test_a_worker_dying_while_writing_its_result_costs_only_its_task(tmp_path):
     def run() -> None:
         with pool:
             seen["executor"] = pool._executor
-            task = _HalfWritten(str(marker), die=True)
-            pool._run_parallel([task], lambda _task, result: results.append(result))
+            tasks = [_HalfWritten(str(marker), die=True), _Here()]  # the second is the parent's
+            pool.run(tasks, lambda _task, result: results.append(result))
 
     thread = threading.Thread(target=run, daemon=True)
     thread.start()
@@ -123,5 +139,17 @@ def test_a_worker_dying_while_writing_its_result_costs_only_its_task(tmp_path):
         _unblock(seen["executor"])
         thread.join(HANG_S)
     assert not hung, "the pool never noticed its worker had died"
-    assert results == ["computed"]
+    assert len(results) == 2 and "computed" in results, results
     assert pool.restarts == 1
+
+
+def test_two_lines_on_two_jobs_run_side_by_side():
+    """Two tasks on ``-j 2`` (one worker beside the parent): one runs here while the other runs
+    on the worker, as two continuation lines (directions, cases) should. Handing both to the
+    worker, as the pool once did, ran them one after the other."""
+    results: list = []
+    with TaskPool(jobs=2, start_method="fork") as pool:
+        pool.run([_Here(seconds=0.5), _Here(seconds=0.5)], lambda _t, r: results.append(r))
+    on_worker = [r for r in results if r != "here"]
+    assert results.count("here") == 1, f"expected one task here, one on the worker: {results}"
+    assert len(on_worker) == 1 and isinstance(on_worker[0], int), results

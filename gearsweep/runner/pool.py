@@ -335,6 +335,9 @@ class TaskPool:
         # tasks handed to the workers at a time: enough to keep each busy between two polls,
         # few enough that the parent finds tasks left to run itself
         in_flight = self.workers + 1 if self.parent_computes else len(queue) + 1
+        # the last task queued is the parent's own: two continuation lines on two jobs run
+        # side by side (one here, one on the worker), not one after the other on the worker
+        keep = 1 if self.parent_computes else 0
 
         def submit(task: Any, attempt: int) -> None:
             pending[self._executor.submit(execute, task)] = (task, attempt)
@@ -348,7 +351,7 @@ class TaskPool:
 
         while queue or pending:
             interrupt.check()
-            while queue and (not self.parent_computes or len(pending) < in_flight):
+            while len(queue) > keep and (not self.parent_computes or len(pending) < in_flight):
                 submit(queue.popleft(), 1)
             done = [f for f in pending if f.done()]
             if not done:
