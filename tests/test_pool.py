@@ -153,3 +153,21 @@ def test_two_lines_on_two_jobs_run_side_by_side():
     on_worker = [r for r in results if r != "here"]
     assert results.count("here") == 1, f"expected one task here, one on the worker: {results}"
     assert len(on_worker) == 1 and isinstance(on_worker[0], int), results
+
+
+def test_a_pool_broken_before_a_task_is_handed_over_runs_it_on_a_new_one():
+    """A worker that dies between two looks at the pool breaks the executor: the next task
+    handed to it is refused (BrokenProcessPool from ``submit``, not from a future). That task
+    never ran: the pool is restarted and it runs there."""
+    results: list = []
+    with TaskPool(jobs=2, start_method="fork") as pool:
+        executor = pool._executor
+        (worker,) = executor._processes.values()
+        worker.kill()
+        deadline = time.monotonic() + HANG_S
+        while not executor._broken:
+            assert time.monotonic() < deadline, "the executor never noticed its dead worker"
+            time.sleep(0.01)
+        pool.run([_Here(), _Here()], lambda _t, r: results.append(r))
+    assert len(results) == 2 and results.count("here") == 1, results
+    assert pool.restarts == 1

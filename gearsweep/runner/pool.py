@@ -339,8 +339,15 @@ class TaskPool:
         # side by side (one here, one on the worker), not one after the other on the worker
         keep = 1 if self.parent_computes else 0
 
+        # tasks whose worker died, to run again: lost from a future, or refused by a pool that
+        # broke since the last look
+        lost: list[tuple[Any, int]] = []
+
         def submit(task: Any, attempt: int) -> None:
-            pending[self._executor.submit(execute, task)] = (task, attempt)
+            try:
+                pending[self._executor.submit(execute, task)] = (task, attempt)
+            except lost_errors:  # never ran: the same attempt again
+                lost.append((task, attempt - 1))
 
         def follow_ups(task: Any, result: Any) -> None:
             for follow in on_result(task, result) or ():
@@ -349,12 +356,12 @@ class TaskPool:
                 else:
                     submit(follow, 1)
 
-        while queue or pending:
+        while queue or pending or lost:
             interrupt.check()
             while len(queue) > keep and (not self.parent_computes or len(pending) < in_flight):
                 submit(queue.popleft(), 1)
             done = [f for f in pending if f.done()]
-            if not done:
+            if not done and not lost:
                 if self.parent_computes and queue:
                     task = queue.popleft()
                     follow_ups(task, self._run_here(task))
@@ -364,7 +371,6 @@ class TaskPool:
                     # died in the middle of writing a result: the executor cannot tell
                     self._recover([], pending, submit, on_result)
                     continue
-            lost = []
             for fut in done:
                 task, attempt = pending.pop(fut)
                 try:
@@ -376,7 +382,9 @@ class TaskPool:
                     result = task.failed(f"{type(exc).__name__}: {exc}")
                 follow_ups(task, result)
             if lost:
-                self._recover(lost, pending, submit, on_result)
+                batch = lost[:]
+                lost.clear()
+                self._recover(batch, pending, submit, on_result)
 
     def _recover(self, lost: list, pending: dict, submit, on_result: OnResult) -> None:
         """A worker died: restart the pool and run again what it lost (and what was in
