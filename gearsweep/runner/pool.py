@@ -14,7 +14,11 @@ continuation line). What it guarantees, whatever the backend:
 * results never depend on which worker computed them, or on how many there are;
 * a worker that dies (killed, out of memory, crashed) costs only its tasks: the pool is
   restarted and every task that was in flight is run again; a task whose worker dies
-  :data:`MAX_ATTEMPTS` times is recorded as failed through its ``failed()`` result;
+  :data:`MAX_ATTEMPTS` times is recorded as failed through its ``failed()`` result. This holds
+  however the worker dies: between two looks at the pool (the next hand-over is refused) or
+  while it writes a result (the executor cannot tell; the pool watches its forked workers);
+* on two or more jobs the parent runs the last task queued itself, so that the lines of a
+  study (directions, cases) run side by side;
 * SIGINT/SIGTERM (see :mod:`gearsweep.runner.interrupt`) are noticed within
   :data:`POLL_S` and raise :class:`~gearsweep.runner.interrupt.Interrupted` in the parent;
   leaving the pool on an exception kills the loky workers at once;
