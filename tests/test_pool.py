@@ -89,6 +89,19 @@ def _unblock(executor) -> None:
         queue._writer.close()
 
 
+def _hangs(target, seen: dict) -> bool:
+    """Run ``target`` in a thread: whether it was still running after :data:`HANG_S`. A hung
+    one is then freed (:func:`_unblock` on ``seen["executor"]``) so that the session goes on."""
+    thread = threading.Thread(target=target, daemon=True)
+    thread.start()
+    thread.join(HANG_S)
+    hung = thread.is_alive()
+    if hung:
+        _unblock(seen["executor"])
+        thread.join(HANG_S)
+    return hung
+
+
 class _Leave(Exception):
     pass
 
@@ -108,13 +121,7 @@ def test_leaving_the_pool_kills_a_worker_caught_writing_its_result(tmp_path):
         except _Leave:
             seen["left"] = True
 
-    thread = threading.Thread(target=run_and_leave, daemon=True)
-    thread.start()
-    thread.join(HANG_S)
-    hung = thread.is_alive()
-    if hung:
-        _unblock(seen["executor"])
-        thread.join(HANG_S)
+    hung = _hangs(run_and_leave, seen)
     assert not hung, "leaving the pool waited for a result the killed worker never finished"
     assert seen.get("left")
 
@@ -131,13 +138,7 @@ def test_a_worker_dying_while_writing_its_result_costs_only_its_task(tmp_path):
             tasks = [_HalfWritten(str(marker), die=True), _Here()]  # the second is the parent's
             pool.run(tasks, lambda _task, result: results.append(result))
 
-    thread = threading.Thread(target=run, daemon=True)
-    thread.start()
-    thread.join(HANG_S)
-    hung = thread.is_alive()
-    if hung:
-        _unblock(seen["executor"])
-        thread.join(HANG_S)
+    hung = _hangs(run, seen)
     assert not hung, "the pool never noticed its worker had died"
     assert len(results) == 2 and "computed" in results, results
     assert pool.restarts == 1

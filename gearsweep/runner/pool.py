@@ -100,6 +100,11 @@ def _fork_executor(workers: int) -> ProcessPoolExecutor:
     return executor
 
 
+def _forked_workers(executor: ProcessPoolExecutor) -> list:
+    """The worker processes of ``executor`` (none once it is shut down)."""
+    return list((executor._processes or {}).values())
+
+
 def _kill_forked(executor: ProcessPoolExecutor) -> None:
     """Kill the forked workers of ``executor`` and shut it down, without waiting for anything
     they were doing.
@@ -110,7 +115,7 @@ def _kill_forked(executor: ProcessPoolExecutor) -> None:
     ``shutdown`` waits for that thread (so would the interpreter's exit). Closing this
     process's write end once the workers are dead ends the read: the thread sees a broken
     pool, fails the futures (their results are discarded) and stops."""
-    processes = list((executor._processes or {}).values())
+    processes = _forked_workers(executor)
     for process in processes:
         process.kill()
     for process in processes:
@@ -295,8 +300,7 @@ class TaskPool:
         of the message (see :func:`_kill_forked`) and the futures never fail."""
         if not isinstance(self._executor, ProcessPoolExecutor):
             return False
-        processes = list((self._executor._processes or {}).values())
-        return any(process.exitcode is not None for process in processes)
+        return any(process.exitcode is not None for process in _forked_workers(self._executor))
 
     def _restart(self) -> None:
         self.restarts += 1
