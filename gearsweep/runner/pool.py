@@ -162,6 +162,119 @@ def prestart_workers(jobs: int, model_name: str, exponents: int, ensemble: bool)
         executor.submit(preload_kernels, model_name, exponents, ensemble)
 
 
+class _Ahead:
+    """Tasks a study will ask for later, run now on workers that would otherwise wait (see
+    :meth:`TaskPool.prefetch`).
+
+    A feeder thread keeps at most ``limit`` of them with the executor at a time, so that a
+    task the parent hands over later waits behind at most that many; each result is kept
+    until :meth:`TaskPool.run` is given the same task (by ``task_id``), which then takes it
+    (or the task's future, or the task itself if it never started). Results are never
+    written anywhere from here: the caller journals what it takes, in its own thread.
+    ``executor`` None pauses the feeder (a broken pool waits for the restart)."""
+
+    def __init__(self, executor: Any, limit: int) -> None:
+        self.executor = executor
+        self.limit = max(1, int(limit))
+        self.lock = threading.Lock()
+        self.queued: dict[str, tuple[Any, int]] = {}
+        self.running: dict[Future, tuple[Any, int]] = {}
+        self.results: dict[str, Any] = {}
+        self.stopping = threading.Event()
+        self.thread: threading.Thread | None = None
+        #: tasks whose result (or running future) a run took from here
+        self.taken = 0
+
+    def add(self, tasks: Iterable[Any]) -> None:
+        with self.lock:
+            for task in tasks:
+                key = task.task_id
+                if key not in self.results and key not in self.queued:
+                    self.queued[key] = (task, 1)
+            if self.queued and self.thread is None and not self.stopping.is_set():
+                self.thread = threading.Thread(target=self._feed, name="gearsweep-ahead")
+                self.thread.daemon = True
+                self.thread.start()
+
+    def _feed(self) -> None:
+        lost_errors = _lost_errors()
+        while not self.stopping.is_set():
+            with self.lock:
+                while self.executor is not None and self.queued and len(self.running) < self.limit:
+                    key = next(iter(self.queued))
+                    task, attempt = self.queued.pop(key)
+                    try:
+                        future = self.executor.submit(execute, task)
+                    except Exception:  # noqa: BLE001 - broken or shut down: wait for a restart
+                        self.queued[key] = (task, attempt)
+                        self.executor = None
+                        break
+                    self.running[future] = (task, attempt)
+                futures = list(self.running)
+                if not futures and not self.queued:
+                    self.thread = None
+                    return
+            if not futures:
+                self.stopping.wait(POLL_S)
+                continue
+            done, _ = wait(futures, timeout=POLL_S, return_when=FIRST_COMPLETED)
+            with self.lock:
+                for future in done:
+                    entry = self.running.pop(future, None)
+                    if entry is None:  # taken over by a run meanwhile
+                        continue
+                    task, attempt = entry
+                    try:
+                        self.results[task.task_id] = future.result()
+                    except lost_errors:  # the worker died: again on the restarted pool
+                        self.executor = None
+                        if attempt < MAX_ATTEMPTS:
+                            self.queued[task.task_id] = (task, attempt + 1)
+                    except Exception:  # noqa: BLE001 - a bug in the task or a cancelled
+                        pass  # future: the run computes it (and records what it raises)
+
+    def take(self, task: Any) -> tuple[str, Any]:
+        """What is known of ``task`` (call with :attr:`lock` held): ``("done", result)``,
+        ``("running", (future, attempt))``, or ``("none", None)`` (never started: no longer
+        queued here either)."""
+        key = getattr(task, "task_id", None)
+        if key is None:
+            return "none", None
+        if key in self.results:
+            self.taken += 1
+            return "done", self.results.pop(key)
+        for future, (queued_task, attempt) in self.running.items():
+            if queued_task.task_id == key:
+                del self.running[future]
+                self.taken += 1
+                return "running", (future, attempt)
+        self.queued.pop(key, None)
+        return "none", None
+
+    def pause(self) -> None:
+        """Before the pool restarts (call with :attr:`lock` held): what was running is queued
+        again (its futures die with the old executor)."""
+        self.executor = None
+        for task, attempt in self.running.values():
+            if attempt < MAX_ATTEMPTS:
+                self.queued[task.task_id] = (task, attempt + 1)
+        self.running.clear()
+
+    def stop(self) -> bool:
+        """Stop the feeder; whether tasks were still with the executor (their results are
+        dropped)."""
+        self.stopping.set()
+        thread = self.thread
+        if thread is not None:
+            thread.join()
+        with self.lock:
+            busy = bool(self.running)
+            self.running.clear()
+            self.queued.clear()
+            self.results.clear()
+        return busy
+
+
 class RunError(Exception):
     """A run that cannot start (bad output path, missing backend): exit code 2."""
 
@@ -206,6 +319,7 @@ class TaskPool:
         self._executor: Any = None
         self._client: Any = None
         self._pending: dict[Future, tuple[Any, int]] = {}
+        self._ahead: _Ahead | None = None
         self.restarts = 0
 
     @property
@@ -264,6 +378,10 @@ class TaskPool:
             self._executor = _loky_executor(self.workers)
 
     def _stop(self, kill: bool) -> None:
+        if self._ahead is not None:
+            # tasks still computing ahead are not wanted any more: their workers are stopped
+            kill = self._ahead.stop() or kill
+            self._ahead = None
         if self._client is not None:
             self._client.close()
             self._client = None
@@ -304,9 +422,42 @@ class TaskPool:
 
     def _restart(self) -> None:
         self.restarts += 1
-        if self.backend == "loky":
+        if self.backend != "loky":
+            return
+        if self._ahead is None:
             self._kill()
             self._start()
+            return
+        with self._ahead.lock:  # the feeder waits while the workers are replaced
+            self._ahead.pause()
+            self._kill()
+            self._start()
+            self._ahead.executor = self._executor
+
+    # -- running ahead ---------------------------------------------------------------------
+
+    def prefetch(self, tasks: Iterable[Any], journal: Any = None) -> None:
+        """Start ``tasks`` now on workers that would otherwise wait, while this process goes
+        on with other work (smaller rounds it computes itself, its own analysis); a later
+        :meth:`run` or :meth:`map` given one of them takes its result instead of computing
+        it. Tasks need a ``task_id``; those in ``journal`` are left out. Only local workers
+        run ahead (in-process and Dask pools ignore this); results are the same either way.
+
+        At most one task per worker runs ahead at a time, so that a task handed over later
+        waits behind at most one of them."""
+        if not (self.parallel and self.backend == "loky" and self._executor is not None):
+            return
+        todo = [t for t in tasks if journal is None or t.task_id not in journal]
+        if not todo:
+            return
+        if self._ahead is None:
+            self._ahead = _Ahead(self._executor, self.workers)
+        self._ahead.add(todo)
+
+    @property
+    def taken_ahead(self) -> int:
+        """Tasks whose result (or running future) came from :meth:`prefetch`."""
+        return 0 if self._ahead is None else self._ahead.taken
 
     # -- running ---------------------------------------------------------------------------
 
@@ -339,10 +490,10 @@ class TaskPool:
         lost_errors = _lost_errors()
         pending = self._pending
         pending.clear()
-        queue: deque = deque(tasks)
+        queue: deque = deque()
         # tasks handed to the workers at a time: enough to keep each busy between two polls,
         # few enough that the parent finds tasks left to run itself
-        in_flight = self.workers + 1 if self.parent_computes else len(queue) + 1
+        in_flight = self.workers + 1 if self.parent_computes else len(tasks) + 1
         # the last task queued is the parent's own: two continuation lines on two jobs run
         # side by side (one here, one on the worker), not one after the other on the worker
         keep = 1 if self.parent_computes else 0
@@ -363,6 +514,22 @@ class TaskPool:
                     queue.append(follow)
                 else:
                     submit(follow, 1)
+
+        if self._ahead is not None:  # what ran ahead: its results, or its futures to wait for
+            ready = []
+            with self._ahead.lock:
+                for task in tasks:
+                    state, value = self._ahead.take(task)
+                    if state == "done":
+                        ready.append((task, value))
+                    elif state == "running":
+                        pending[value[0]] = (task, value[1])
+                    else:
+                        queue.append(task)
+            for task, result in ready:
+                follow_ups(task, result)
+        else:
+            queue.extend(tasks)
 
         while queue or pending or lost:
             interrupt.check()

@@ -120,6 +120,16 @@ class StochasticDriver:
         mean) is integrated once and its result repeated: the same inputs give the same numbers.
         The kernel calls counted are the distinct values. Without repeats the tasks are those
         of every value in order (their journal ids do not change)."""
+        tasks, distinct, repeat = self._value_tasks(values)
+        parts = self.pool.map(tasks, self.journal, self.progress)
+        self.calls[phase] = self.calls.get(phase, 0) + len(distinct)
+        ev = Evaluations.concatenate(parts)
+        return ev if repeat is None else ev.take(repeat)
+
+    def _value_tasks(self, values: np.ndarray) -> tuple[list, np.ndarray, np.ndarray | None]:
+        """The tasks that :meth:`evaluate` runs for ``values``: (tasks, the distinct values in
+        the order they first occur, the index of each value among them or None when all are
+        distinct)."""
         values = np.ascontiguousarray(values, float)
         _, first, inverse = np.unique(values.view(np.int64), return_index=True, return_inverse=True)
         order = np.argsort(first)  # the distinct values in the order they first occur
@@ -130,10 +140,23 @@ class StochasticDriver:
             EvaluateValues(self.study, self.spec.parameter, tuple(distinct[c : c + CHUNK].tolist()))
             for c in range(0, len(distinct), CHUNK)
         ]
-        parts = self.pool.map(tasks, self.journal, self.progress)
-        self.calls[phase] = self.calls.get(phase, 0) + len(distinct)
-        ev = Evaluations.concatenate(parts)
-        return ev if distinct.size == values.size else ev.take(rank[inverse.reshape(-1)])
+        repeat = None if distinct.size == values.size else rank[inverse.reshape(-1)]
+        return tasks, distinct, repeat
+
+    def prefetch(self, lo: float, hi: float, children) -> None:
+        """Hand the pool, to run ahead, the draws whose values do not depend on the map: the
+        first verification round and the Monte Carlo draws (in the order they are needed).
+        Local workers compute them while the map's small bisection rounds and this process's
+        own quadrature leave them idle; nothing changes in the numbers."""
+        values = []
+        if "quadrature" in self.methods:
+            draws = self._verification_draws(1, self._proposals(lo, hi))
+            if draws:
+                values.append(np.concatenate(list(draws.values())))
+        if "monte_carlo" in self.methods:
+            values.append(np.concatenate(self._monte_carlo_values(children)[3]))
+        for v in values:
+            self.pool.prefetch(self._value_tasks(v)[0], self.journal)
 
     def _merge(self, m: sto.LLEMap | None, x: np.ndarray, ev: Evaluations) -> sto.LLEMap:
         if m is None:
@@ -217,18 +240,9 @@ class StochasticDriver:
         half of its draws on the structure found around the disagreeing draws."""
         ver = self.spec.quadrature.verification
         q = self.spec.quadrature
-        positive = self.variances[self.variances > 0]
-        vlo, vhi = self._valid_range(lo, hi)
-        if not positive.size or not vlo < vhi:
+        base = self._proposals(lo, hi)
+        if not base:
             return m, {}, []
-        base = {}
-        for i, mu in enumerate(self.means):
-            try:
-                base[i] = sto.VerificationProposal(
-                    self.spec.distribution, float(mu), positive, self.lower, vlo, vhi
-                )
-            except ValueError:  # no probability on the map: nothing to verify there
-                continue
         proposals: dict[int, sto.VerificationProposal] = dict(base)
         spacing = (hi - lo) / max(q.grid_points - 1, 1)
         pad = 2.0 * max(q.refine_tolerance, q.tolerance)
@@ -237,9 +251,7 @@ class StochasticDriver:
         for r in range(1, ver.rounds + 1):
             if not proposals:
                 break
-            draws = {
-                i: p.stratified_sample(self._rng(r, i), ver.draws) for i, p in proposals.items()
-            }
+            draws = self._verification_draws(r, proposals)
             ev = self.evaluate(np.concatenate(list(draws.values())), "verification")
             suspects, add_x, add_ev = {}, [], []
             for k, (i, x) in enumerate(draws.items()):
@@ -264,6 +276,28 @@ class StochasticDriver:
                 for i, pts in suspects.items()
             }
         return m, last, log
+
+    def _proposals(self, lo: float, hi: float) -> dict[int, sto.VerificationProposal]:
+        """The first round's proposal of each mean (none without a positive variance, or
+        where a mean's mixture has no probability on the map)."""
+        positive = self.variances[self.variances > 0]
+        vlo, vhi = self._valid_range(lo, hi)
+        if not positive.size or not vlo < vhi:
+            return {}
+        base = {}
+        for i, mu in enumerate(self.means):
+            try:
+                base[i] = sto.VerificationProposal(
+                    self.spec.distribution, float(mu), positive, self.lower, vlo, vhi
+                )
+            except ValueError:  # no probability on the map: nothing to verify there
+                continue
+        return base
+
+    def _verification_draws(self, round_: int, proposals: dict) -> dict[int, np.ndarray]:
+        """Round ``round_``'s stratified draws of each mean of ``proposals``."""
+        n = self.spec.quadrature.verification.draws
+        return {i: p.stratified_sample(self._rng(round_, i), n) for i, p in proposals.items()}
 
     def _rng(self, round_: int, mean_index: int) -> np.random.Generator:
         seq = np.random.SeedSequence(self.spec.seed, spawn_key=(VERIFY_KEY + round_, mean_index))
@@ -345,7 +379,9 @@ class StochasticDriver:
         n_cells = len(self.means) * len(self.variances)
         return np.random.SeedSequence(self.spec.seed).spawn(n_cells + len(self.curve_means))
 
-    def monte_carlo(self, children) -> MonteCarloRecord:
+    def _monte_carlo_values(self, children) -> tuple:
+        """(values (means, variances, N), outside the parameter's range (same shape), cells
+        whose N draws are one value (means * variances,), the values to integrate per cell)."""
         n, nv = self.spec.samples, len(self.variances)
         shape = (len(self.means), nv)
         values = np.empty(shape + (n,))
@@ -363,8 +399,14 @@ class StochasticDriver:
         flat, out_flat = values.reshape(-1, n), outside.reshape(-1, n)
         single = np.all(flat == flat[:, :1], axis=1)
         todo = [row[:1] if s else row[~o] for row, s, o in zip(flat, single, out_flat, strict=True)]
+        return values, outside, single, todo
+
+    def monte_carlo(self, children) -> MonteCarloRecord:
+        n = self.spec.samples
+        values, outside, single, todo = self._monte_carlo_values(children)
+        out_flat = outside.reshape(-1, n)
         ev = self.evaluate(np.concatenate(todo), "monte_carlo_draws")
-        res = {k: np.full(flat.shape, fill, dt) for k, fill, dt in _DRAW_FIELDS}
+        res = {k: np.full(out_flat.shape, fill, dt) for k, fill, dt in _DRAW_FIELDS}
         pos = 0
         for row, (s, o) in enumerate(zip(single, out_flat, strict=True)):
             take = np.ones(n, bool) if s else ~o
@@ -455,6 +497,8 @@ class StochasticDriver:
         """Every result of the section. ``critical_values=False`` skips the bisection of the
         class boundaries (the benchmark counts only what R and σc need)."""
         lo, hi = self.map_range()
+        children = self.children()
+        self.prefetch(lo, hi, children)
         m = self.build_map(lo, hi)
         quad = None
         if "quadrature" in self.methods:
@@ -472,7 +516,6 @@ class StochasticDriver:
                     sigmas = self._batch_estimates(m, lo, hi)
         if "quadrature" in self.methods:
             quad = self.quadrature(m, lo, hi, last, log)
-        children = self.children()
         mc = self.monte_carlo(children) if "monte_carlo" in self.methods else None
         curve = CriticalCurveRecord(self.curve_means)
         if batched:
