@@ -172,3 +172,103 @@ def test_a_pool_broken_before_a_task_is_handed_over_runs_it_on_a_new_one():
         pool.run([_Here(), _Here()], lambda _t, r: results.append(r))
     assert len(results) == 2 and results.count("here") == 1, results
     assert pool.restarts == 1
+
+
+# -- running ahead -------------------------------------------------------------------------
+
+
+class _Ahead(_Here):
+    """A :class:`_Here` with the ``task_id`` that running ahead needs; ``marker`` (if given)
+    is created when it starts."""
+
+    def __init__(self, key: str, seconds: float = 0.0, marker: str | None = None) -> None:
+        super().__init__(seconds=seconds)
+        self.key = key
+        self.marker = marker
+
+    @property
+    def task_id(self) -> str:
+        return self.key
+
+    def run(self) -> str | int:
+        if self.marker is not None:
+            Path(self.marker).touch()
+        return super().run()
+
+
+def _until(condition, what: str) -> None:
+    deadline = time.monotonic() + HANG_S
+    while not condition():
+        assert time.monotonic() < deadline, what
+        time.sleep(0.01)
+
+
+def test_tasks_run_ahead_on_the_worker_and_map_takes_their_results():
+    tasks = [_Ahead(f"t{i}") for i in range(5)]
+    with TaskPool(jobs=2, start_method="fork") as pool:
+        pool.prefetch(tasks)
+        _until(lambda: len(pool._ahead.results) == 5, "the tasks never ran ahead")
+        results = pool.map(tasks)
+        assert pool.taken_ahead == 5
+        assert pool.left_ahead == 0
+    assert all(isinstance(r, int) for r in results), results  # all on the worker, none here
+
+
+def test_tasks_not_yet_started_ahead_are_run_by_map_as_usual():
+    """With one worker and one task ahead at a time, most of a long list has not started when
+    ``map`` asks for it: those run as usual (here and on the worker), none twice."""
+    tasks = [_Ahead(f"t{i}", seconds=0.2) for i in range(6)]
+    with TaskPool(jobs=2, start_method="fork") as pool:
+        pool.prefetch(tasks)
+        _until(lambda: pool._ahead.running or pool._ahead.results, "nothing ran ahead")
+        results = pool.map(tasks)
+        assert 1 <= pool.taken_ahead < 6
+        assert pool.left_ahead == 0
+    assert len(results) == 6 and "here" in results, results
+
+
+def test_tasks_in_the_journal_do_not_run_ahead():
+    tasks = [_Ahead("done-before"), _Ahead("new")]
+    with TaskPool(jobs=2, start_method="fork") as pool:
+        pool.prefetch(tasks, journal={"done-before": "from the journal"})
+        ahead = pool._ahead
+        with ahead.lock:
+            known = [*ahead.queued, *ahead.results, *(t.task_id for t, _ in ahead.running.values())]
+        assert known == ["new"]
+
+
+def test_in_process_pools_do_not_run_ahead():
+    with TaskPool(jobs=1) as pool:
+        pool.prefetch([_Ahead("t")])
+        assert pool._ahead is None and pool.left_ahead == 0
+
+
+def test_a_worker_killed_while_it_runs_ahead_costs_nothing(tmp_path):
+    marker = tmp_path / "started"
+    slow = _Ahead("slow", seconds=3 * HANG_S, marker=str(marker))
+    with TaskPool(jobs=2, start_method="fork") as pool:
+        pool.prefetch([slow])
+        _until(marker.exists, "the task never started ahead")
+        (worker,) = pool._executor._processes.values()
+        worker.kill()
+        _until(lambda: pool._ahead.executor is None, "running ahead never saw the dead worker")
+        again = _Ahead("slow")  # the same task, quick this time (what the study asks for)
+        results = pool.map([again, _Ahead("other")])
+    assert len(results) == 2 and not any(str(r).startswith("failed") for r in results), results
+    assert pool.restarts == 1
+
+
+def test_leaving_the_pool_does_not_wait_for_tasks_running_ahead(tmp_path):
+    marker = tmp_path / "started"
+    pool = TaskPool(jobs=2, start_method="fork")
+    seen: dict = {}
+
+    def run_and_leave() -> None:
+        with pool:
+            seen["executor"] = pool._executor
+            pool.prefetch([_Ahead("slow", seconds=3 * HANG_S, marker=str(marker))])
+            _until(marker.exists, "the task never started ahead")
+        seen["left"] = True
+
+    assert not _hangs(run_and_leave, seen), "leaving the pool waited for a task run ahead"
+    assert seen.get("left")

@@ -285,3 +285,20 @@ def test_repeated_values_are_integrated_once_with_the_same_numbers():
     for field in ("lle", "motion", "period", "status"):
         assert np.array_equal(getattr(ev, field), getattr(alone, field)[index]), field
     assert ev.chaotic[1] and not ev.chaotic[3]  # both kinds of motion among them
+
+
+def test_draws_run_ahead_on_two_jobs_with_the_same_numbers():
+    """On two jobs the first verification round and the Monte Carlo draws run ahead on the
+    worker while the parent bisects the map: some are taken from there, none is left unused,
+    and the record is the one computed in-process."""
+    from gearsweep.runner.pool import TaskPool, resolve_start_method
+    from gearsweep.runner.stochastic import StochasticDriver
+
+    study = resolve_study(RAW)
+    with TaskPool(1) as pool:
+        alone = StochasticDriver(pool, study).run()
+    with TaskPool(2, start_method=resolve_start_method("auto")) as pool:
+        ahead = StochasticDriver(pool, study).run()
+        assert pool.taken_ahead > 0
+        assert pool.left_ahead == 0
+    _assert_records_equal(alone, ahead)

@@ -19,6 +19,9 @@ continuation line). What it guarantees, whatever the backend:
   while it writes a result (the executor cannot tell; the pool watches its forked workers);
 * on two or more jobs the parent runs the last task queued itself, so that the lines of a
   study (directions, cases) run side by side;
+* tasks known in advance can run ahead (:meth:`TaskPool.prefetch`) on local workers that
+  would otherwise wait while the parent computes a small round alone or does its own
+  analysis; a later run takes their results (by ``task_id``) instead of computing them;
 * SIGINT/SIGTERM (see :mod:`gearsweep.runner.interrupt`) are noticed within
   :data:`POLL_S` and raise :class:`~gearsweep.runner.interrupt.Interrupted` in the parent;
   leaving the pool on an exception kills the loky workers at once;
@@ -458,6 +461,14 @@ class TaskPool:
     def taken_ahead(self) -> int:
         """Tasks whose result (or running future) came from :meth:`prefetch`."""
         return 0 if self._ahead is None else self._ahead.taken
+
+    @property
+    def left_ahead(self) -> int:
+        """Tasks given to :meth:`prefetch` that no run has asked for yet."""
+        if self._ahead is None:
+            return 0
+        with self._ahead.lock:
+            return len(self._ahead.queued) + len(self._ahead.running) + len(self._ahead.results)
 
     # -- running ---------------------------------------------------------------------------
 

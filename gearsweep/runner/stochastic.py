@@ -9,6 +9,11 @@ verification round r of mean i uses ``SeedSequence(seed, spawn_key=(VERIFY_KEY +
 Nothing depends on the number of workers, and every task's result goes to the store's journal,
 so a resumed run replays the same sequence without recomputing.
 
+The draws whose values do not depend on the map (the first verification round, the Monte
+Carlo draws) are handed to the pool at the start to run ahead on idle local workers
+(:meth:`~gearsweep.runner.pool.TaskPool.prefetch`): the map's bisection rounds are mostly
+one task each, which the parent computes itself, and its quadrature is its own work.
+
 Steps
 -----
 1. **LLE map** on [lo, hi]: a uniform grid plus the means (so that σ² = 0 cells are exact),
@@ -467,6 +472,12 @@ class StochasticDriver:
         self, m: sto.LLEMap, mus: np.ndarray, seeds: list, phase: str
     ) -> np.ndarray:
         """σc per mean by bisection with common random numbers (one task per mean)."""
+        results = self.pool.map(self._sigma_tasks(m, mus, seeds), self.journal, self.progress)
+        self.calls[phase] = sum(r.calls for r in results)
+        return np.array([r.sigma for r in results])
+
+    def _sigma_tasks(self, m: sto.LLEMap, mus: np.ndarray, seeds: list) -> list[CriticalSigma]:
+        """The tasks of :meth:`monte_carlo_sigma`."""
         n = self.spec.samples
         chaotic_x = m.values[m.chaotic]
         tasks = []
@@ -487,9 +498,7 @@ class StochasticDriver:
                     self.lower,
                 )
             )
-        results = self.pool.map(tasks, self.journal, self.progress)
-        self.calls[phase] = sum(r.calls for r in results)
-        return np.array([r.sigma for r in results])
+        return tasks
 
     # -- all of it -------------------------------------------------------------------------
 
@@ -522,16 +531,23 @@ class StochasticDriver:
             self._store_batch_sigmas(sigmas, mc, quad, curve)
             return self._record(m, lo, hi, mc, quad, curve)
         no_interval = np.full((len(self.curve_means), 2), np.nan)  # any_chaotic: none
+        if mc is not None:
+            nv, n_cells = len(self.variances), len(self.means) * len(self.variances)
+            jmax = int(np.argmax(self.variances))
+            grid_seeds = [children[i * nv + jmax] for i in range(len(self.means))]
+            curve_seeds = [children[n_cells + k] for k in range(len(self.curve_means))]
+            # the Monte Carlo bisections run ahead while this process finds the quadrature's
+            self.pool.prefetch(
+                self._sigma_tasks(m, self.means, grid_seeds)
+                + self._sigma_tasks(m, self.curve_means, curve_seeds),
+                self.journal,
+            )
         if quad is not None:
             quad.critical_variance = self.quadrature_sigma(m, self.means, lo, hi) ** 2
             curve.variance_quadrature = self.quadrature_sigma(m, self.curve_means, lo, hi) ** 2
             curve.variance_quadrature_ci = no_interval
         if mc is not None:
             curve.variance_monte_carlo_band = curve.variance_monte_carlo_ci = no_interval
-            nv, n_cells = len(self.variances), len(self.means) * len(self.variances)
-            jmax = int(np.argmax(self.variances))
-            grid_seeds = [children[i * nv + jmax] for i in range(len(self.means))]
-            curve_seeds = [children[n_cells + k] for k in range(len(self.curve_means))]
             mc.critical_variance = (
                 self.monte_carlo_sigma(m, self.means, grid_seeds, "monte_carlo_sigma_grid") ** 2
             )
