@@ -174,7 +174,11 @@ class _Ahead:
     until :meth:`TaskPool.run` is given the same task (by ``task_id``), which then takes it
     (or the task's future, or the task itself if it never started). Results are never
     written anywhere from here: the caller journals what it takes, in its own thread.
-    ``executor`` None pauses the feeder (a broken pool waits for the restart)."""
+    ``executor`` None pauses the feeder (a broken pool waits for the restart).
+
+    :attr:`held` (set by a run while it has tasks left to hand to the workers) stops the
+    feeder from handing over more: the executor's queue is first come, first served, and a
+    task run ahead must not go in front of the run's own."""
 
     def __init__(self, executor: Any, limit: int) -> None:
         self.executor = executor
@@ -185,8 +189,21 @@ class _Ahead:
         self.results: dict[str, Any] = {}
         self.stopping = threading.Event()
         self.thread: threading.Thread | None = None
+        self.held = False
+        # a future that never runs: completed to wake the feeder when the hold is released
+        self._wake: Future = Future()
         #: tasks whose result (or running future) a run took from here
         self.taken = 0
+
+    def hold(self, held: bool) -> None:
+        """Hold back (True) or release (False) the tasks not yet handed over."""
+        if held == self.held:
+            return
+        with self.lock:
+            self.held = held
+            if not held:
+                self._wake.set_result(None)
+                self._wake = Future()
 
     def add(self, tasks: Iterable[Any]) -> None:
         with self.lock:
@@ -203,7 +220,12 @@ class _Ahead:
         lost_errors = _lost_errors()
         while not self.stopping.is_set():
             with self.lock:
-                while self.executor is not None and self.queued and len(self.running) < self.limit:
+                while (
+                    self.executor is not None
+                    and not self.held
+                    and self.queued
+                    and len(self.running) < self.limit
+                ):
                     key = next(iter(self.queued))
                     task, attempt = self.queued.pop(key)
                     try:
@@ -217,10 +239,8 @@ class _Ahead:
                 if not futures and not self.queued:
                     self.thread = None
                     return
-            if not futures:
-                self.stopping.wait(POLL_S)
-                continue
-            done, _ = wait(futures, timeout=POLL_S, return_when=FIRST_COMPLETED)
+                wake = self._wake
+            done, _ = wait([*futures, wake], timeout=POLL_S, return_when=FIRST_COMPLETED)
             with self.lock:
                 for future in done:
                     entry = self.running.pop(future, None)
@@ -542,35 +562,42 @@ class TaskPool:
         else:
             queue.extend(tasks)
 
-        while queue or pending or lost:
-            interrupt.check()
-            while len(queue) > keep and (not self.parent_computes or len(pending) < in_flight):
-                submit(queue.popleft(), 1)
-            done = [f for f in pending if f.done()]
-            if not done and not lost:
-                if self.parent_computes and queue:
-                    task = queue.popleft()
-                    follow_ups(task, self._run_here(task))
-                    continue
-                done, _ = wait(list(pending), timeout=POLL_S, return_when=FIRST_COMPLETED)
-                if not done and self._forked_worker_died():
-                    # died in the middle of writing a result: the executor cannot tell
-                    self._recover([], pending, submit, on_result)
-                    continue
-            for fut in done:
-                task, attempt = pending.pop(fut)
-                try:
-                    result = fut.result()
-                except lost_errors:
-                    lost.append((task, attempt))
-                    continue
-                except Exception as exc:  # noqa: BLE001 - a bug in a task: record, go on
-                    result = task.failed(f"{type(exc).__name__}: {exc}")
-                follow_ups(task, result)
-            if lost:
-                batch = lost[:]
-                lost.clear()
-                self._recover(batch, pending, submit, on_result)
+        ahead = self._ahead
+        try:
+            while queue or pending or lost:
+                interrupt.check()
+                while len(queue) > keep and (not self.parent_computes or len(pending) < in_flight):
+                    submit(queue.popleft(), 1)
+                if ahead is not None:  # nothing runs ahead in front of tasks still to hand over
+                    ahead.hold(len(queue) > keep)
+                done = [f for f in pending if f.done()]
+                if not done and not lost:
+                    if self.parent_computes and queue:
+                        task = queue.popleft()
+                        follow_ups(task, self._run_here(task))
+                        continue
+                    done, _ = wait(list(pending), timeout=POLL_S, return_when=FIRST_COMPLETED)
+                    if not done and self._forked_worker_died():
+                        # died in the middle of writing a result: the executor cannot tell
+                        self._recover([], pending, submit, on_result)
+                        continue
+                for fut in done:
+                    task, attempt = pending.pop(fut)
+                    try:
+                        result = fut.result()
+                    except lost_errors:
+                        lost.append((task, attempt))
+                        continue
+                    except Exception as exc:  # noqa: BLE001 - a bug in a task: record, go on
+                        result = task.failed(f"{type(exc).__name__}: {exc}")
+                    follow_ups(task, result)
+                if lost:
+                    batch = lost[:]
+                    lost.clear()
+                    self._recover(batch, pending, submit, on_result)
+        finally:
+            if ahead is not None:
+                ahead.hold(False)
 
     def _recover(self, lost: list, pending: dict, submit, on_result: OnResult) -> None:
         """A worker died: restart the pool and run again what it lost (and what was in
