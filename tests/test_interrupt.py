@@ -307,3 +307,32 @@ def test_sigkill_in_the_stochastic_part_then_resume(tmp_path):
             a, b = getattr(want, name), getattr(got, name)
             for f in dataclasses.fields(a):
                 np.testing.assert_array_equal(getattr(a, f.name), getattr(b, f.name))
+
+
+@pytest.mark.slow
+def test_sigterm_while_draws_run_ahead_then_resume(tmp_path):
+    """SIGTERM during the stochastic part on two jobs, while the worker computes draws ahead of
+    the map's rounds (a feeder thread hands them over): the run stops with 143 at once, leaves
+    no worker, and the resumed store holds the uninterrupted record."""
+    import dataclasses
+
+    path = tmp_path / "s.yaml"
+    path.write_text(STOCHASTIC_STUDY)
+    ref = run_study(load_study(path), tmp_path / "ref.h5", jobs=1, quiet=True).store
+    with open_store(ref) as r:
+        want = r.stochastic()
+    for delay in (3.0, 5.0):
+        out = tmp_path / f"t{delay}.h5"
+        proc = gearsweep("run", path, "--out", out, "-q", "-j", 2)
+        time.sleep(delay)
+        proc.send_signal(signal.SIGTERM)
+        output = proc.communicate(timeout=30)[0].decode()
+        assert proc.returncode == 143, output
+        assert_no_orphans(proc.pid)
+        resume(path, out)
+        with open_store(out) as r:
+            got = r.stochastic()
+        for name in ("monte_carlo", "quadrature", "lle_map", "curve"):
+            a, b = getattr(want, name), getattr(got, name)
+            for f in dataclasses.fields(a):
+                np.testing.assert_array_equal(getattr(a, f.name), getattr(b, f.name))
