@@ -287,17 +287,20 @@ def test_repeated_values_are_integrated_once_with_the_same_numbers():
     assert ev.chaotic[1] and not ev.chaotic[3]  # both kinds of motion among them
 
 
-def test_draws_run_ahead_on_two_jobs_with_the_same_numbers():
+@pytest.mark.parametrize("start", ["fork", "spawn"])
+def test_draws_run_ahead_on_two_jobs_with_the_same_numbers(start):
     """On two jobs the first verification round and the Monte Carlo draws run ahead on the
     worker while the parent bisects the map: some are taken from there, none is left unused,
-    and the record is the one computed in-process."""
-    from gearsweep.runner.pool import TaskPool, resolve_start_method
+    and the record is the one computed in-process; forked and spawned (loky) workers alike."""
+    from gearsweep.runner.pool import TaskPool, fork_available
     from gearsweep.runner.stochastic import StochasticDriver
 
+    if start == "fork" and not fork_available():
+        pytest.skip("forked workers need Linux")
     study = resolve_study(RAW)
     with TaskPool(1) as pool:
         alone = StochasticDriver(pool, study).run()
-    with TaskPool(2, start_method=resolve_start_method("auto")) as pool:
+    with TaskPool(2, start_method=start) as pool:
         ahead = StochasticDriver(pool, study).run()
         assert pool.taken_ahead > 0
         assert pool.left_ahead == 0
