@@ -284,15 +284,30 @@ STOCHASTIC_STUDY = textwrap.dedent("""\
     """)
 
 
-@pytest.mark.slow
-def test_sigkill_in_the_stochastic_part_then_resume(tmp_path):
-    import dataclasses
-
+def stochastic_reference(tmp_path: Path):
+    """(study file, record) of :data:`STOCHASTIC_STUDY` run uninterrupted in one process."""
     path = tmp_path / "s.yaml"
     path.write_text(STOCHASTIC_STUDY)
     ref = run_study(load_study(path), tmp_path / "ref.h5", jobs=1, quiet=True).store
     with open_store(ref) as r:
-        want = r.stochastic()
+        return path, r.stochastic()
+
+
+def assert_same_stochastic(want, store: Path) -> None:
+    """The stochastic record of ``store`` equals ``want``, every field."""
+    import dataclasses
+
+    with open_store(store) as r:
+        got = r.stochastic()
+    for name in ("monte_carlo", "quadrature", "lle_map", "curve"):
+        a, b = getattr(want, name), getattr(got, name)
+        for f in dataclasses.fields(a):
+            np.testing.assert_array_equal(getattr(a, f.name), getattr(b, f.name))
+
+
+@pytest.mark.slow
+def test_sigkill_in_the_stochastic_part_then_resume(tmp_path):
+    path, want = stochastic_reference(tmp_path)
     for delay in (2.0, 4.0, 6.0):
         out = tmp_path / f"s{delay}.h5"
         proc = gearsweep("run", path, "--out", out, "-q", "-j", 2)
@@ -301,12 +316,7 @@ def test_sigkill_in_the_stochastic_part_then_resume(tmp_path):
         proc.wait()
         assert_no_orphans(proc.pid)
         resume(path, out)
-        with open_store(out) as r:
-            got = r.stochastic()
-        for name in ("monte_carlo", "quadrature", "lle_map", "curve"):
-            a, b = getattr(want, name), getattr(got, name)
-            for f in dataclasses.fields(a):
-                np.testing.assert_array_equal(getattr(a, f.name), getattr(b, f.name))
+        assert_same_stochastic(want, out)
 
 
 @pytest.mark.slow
@@ -314,13 +324,7 @@ def test_sigterm_while_draws_run_ahead_then_resume(tmp_path):
     """SIGTERM during the stochastic part on two jobs, while the worker computes draws ahead of
     the map's rounds (a feeder thread hands them over): the run stops with 143 at once, leaves
     no worker, and the resumed store holds the uninterrupted record."""
-    import dataclasses
-
-    path = tmp_path / "s.yaml"
-    path.write_text(STOCHASTIC_STUDY)
-    ref = run_study(load_study(path), tmp_path / "ref.h5", jobs=1, quiet=True).store
-    with open_store(ref) as r:
-        want = r.stochastic()
+    path, want = stochastic_reference(tmp_path)
     for delay in (3.0, 5.0):
         out = tmp_path / f"t{delay}.h5"
         proc = gearsweep("run", path, "--out", out, "-q", "-j", 2)
@@ -330,9 +334,4 @@ def test_sigterm_while_draws_run_ahead_then_resume(tmp_path):
         assert proc.returncode == 143, output
         assert_no_orphans(proc.pid)
         resume(path, out)
-        with open_store(out) as r:
-            got = r.stochastic()
-        for name in ("monte_carlo", "quadrature", "lle_map", "curve"):
-            a, b = getattr(want, name), getattr(got, name)
-            for f in dataclasses.fields(a):
-                np.testing.assert_array_equal(getattr(a, f.name), getattr(b, f.name))
+        assert_same_stochastic(want, out)

@@ -546,11 +546,12 @@ class TaskPool:
                 else:
                     submit(follow, 1)
 
-        if self._ahead is not None:  # what ran ahead: its results, or its futures to wait for
+        ahead = self._ahead
+        if ahead is not None:  # what ran ahead: its results, or its futures to wait for
             ready = []
-            with self._ahead.lock:
+            with ahead.lock:
                 for task in tasks:
-                    state, value = self._ahead.take(task)
+                    state, value = ahead.take(task)
                     if state == "done":
                         ready.append((task, value))
                     elif state == "running":
@@ -562,7 +563,6 @@ class TaskPool:
         else:
             queue.extend(tasks)
 
-        ahead = self._ahead
         try:
             while queue or pending or lost:
                 interrupt.check()

@@ -12,7 +12,9 @@ so a resumed run replays the same sequence without recomputing.
 The draws whose values do not depend on the map (the first verification round, the Monte
 Carlo draws) are handed to the pool at the start to run ahead on idle local workers
 (:meth:`~gearsweep.runner.pool.TaskPool.prefetch`): the map's bisection rounds are mostly
-one task each, which the parent computes itself, and its quadrature is its own work.
+one task each, which the parent computes itself, and its quadrature is its own work. With
+``any_chaotic`` the Monte Carlo σc bisections, which need the final map but not the
+quadrature's σc, run ahead while the parent finds the latter.
 
 Steps
 -----
