@@ -20,16 +20,19 @@ from numba.np.arrayobj import make_array, populate_array
 
 
 def _faster_ir_inlining() -> bool:
-    """Make numba's IR-level inlining copy a callee's blocks in one ``deepcopy``.
+    """Make numba's IR-level inlining copy a callee's blocks once, in one ``deepcopy``.
 
     numba's ``InlineWorker.inline_ir`` deep-copies the callee IR block by block; every block
     refers to the function's one ``Scope`` (all its variables), so each block copy copies the
     whole scope again: the cost grows with blocks × variables, and the kernels (whose RK4
     stages and model functions are inlined at IR level) spent two thirds of their compile time
     in it (57 of 90 s for a two-state model). Copying the blocks together, with one memo,
-    gives the same IR (one scope, shared as in the original) in a fraction of the time.
+    gives the same IR (one scope, shared as in the original) in a fraction of the time. It
+    also makes a second copy of every callee, "an unmutated copy of the callee_ir to return",
+    that both of numba's callers discard; that copy is left out (sbg_mesh's kernel: 37.0 s to
+    34.6 s of compile time, the same machine code).
 
-    The method's source is patched at that one statement only when it reads exactly as in
+    The method's source is patched at those two statements only when it reads exactly as in
     the numba version it was written against (0.68); otherwise nothing changes (compiles
     are just slower). Returns whether the patch is in place. The compiled code is the same
     either way (the kernel tests run with it). ``GEARSWEEP_FAST_INLINE=0`` leaves numba as it
@@ -51,15 +54,19 @@ def _faster_ir_inlining() -> bool:
         "            kernel_copy.blocks[block_label] = new_block\n"
     )
     new = "        kernel_copy.blocks = copy.deepcopy(the_ir.blocks)\n"
+    # the second copy, "an unmutated copy of the callee_ir to return", is discarded by both of
+    # numba's callers (untyped_passes.InlineInlinables, typed_passes.InlineOverloads)
+    unused = "    callee_ir_original = copy_ir(callee_ir)\n"
     try:
         source = textwrap.dedent(inspect.getsource(ic.InlineWorker.inline_ir))
     except (OSError, TypeError):  # pragma: no cover - no source available
         return False
-    if source.count(old) != 1:
+    if source.count(old) != 1 or source.count(unused) != 1:
         return False
+    source = source.replace(old, new).replace(unused, "    callee_ir_original = None\n")
     namespace: dict = {}
-    code = compile(source.replace(old, new), ic.__file__, "exec")
-    exec(code, ic.__dict__, namespace)  # noqa: S102 - numba's own source, one statement changed
+    code = compile(source, ic.__file__, "exec")
+    exec(code, ic.__dict__, namespace)  # noqa: S102 - numba's own source, two statements changed
     patched = namespace["inline_ir"]
     patched._gearsweep_patched = True
     ic.InlineWorker.inline_ir = patched

@@ -294,6 +294,8 @@ class Model:
         frequency alone, labelled ω)
     ensemble_lanes : points the ensemble kernel integrates in lockstep (0: chosen from
         ``dim``, see :meth:`lanes`; 1: never in lockstep)
+    substep_calls : whether the kernel's located sub-steps call their RK4 trial rather than
+        inline it at its four sites (None: chosen from ``dim``, see :meth:`substep_trial_called`)
     """
 
     name: str
@@ -321,6 +323,7 @@ class Model:
     physical: PhysicalInputs | None = None
     excitation_orders: Callable[[dict], list[tuple[str, float]]] | None = None
     ensemble_lanes: int = 0
+    substep_calls: bool | None = None
 
     def lanes(self) -> int:
         """Lanes of the ensemble kernel: ``ensemble_lanes``, else 16 for up to 8 states and 1
@@ -330,6 +333,17 @@ class Model:
         if self.ensemble_lanes > 0:
             return int(self.ensemble_lanes)
         return 16 if self.dim <= 8 else 1
+
+    def substep_trial_called(self) -> bool:
+        """Whether the kernel's located sub-steps call their RK4 trial as a function of its own
+        (one compiled copy) instead of inlining it at its four sites: ``substep_calls``, else
+        for more than 8 states. Inlined, a large model's four copies of its right-hand side and
+        Jacobian take most of numba's compile time (straight_bevel_7dof, 14 states: 245 s
+        against 105 s called, a step as fast); a small model's step is slower called (sbg_mesh:
+        +17 %, spur_3dof with 6 exponents: 2.3x). benchmarks/README.md, "Compile time"."""
+        if self.substep_calls is not None:
+            return bool(self.substep_calls)
+        return self.dim > 8
 
     def excitation_order_list(self, params: dict) -> list[tuple[str, float]]:
         """[(label, order)] of the excitation frequencies (see ``excitation_orders``)."""

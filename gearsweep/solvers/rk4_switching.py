@@ -115,6 +115,10 @@ PAIR_KERNEL = N_TANGENT == 0
 # Lanes of the ensemble kernel (points integrated in lockstep), a compile-time constant chosen
 # per model (Model.lanes()).
 LANES = 16  # substituted by gearsweep.solvers.codegen
+# Whether the located sub-steps call their RK4 trial as a function of its own or have it
+# inlined at each of its four sites, a compile-time constant chosen per model
+# (Model.substep_trial_called()).
+SUBSTEP_CALLS = False  # substituted by gearsweep.solvers.codegen
 
 # Status codes (gearsweep.solvers.status holds their messages)
 OK = 0
@@ -368,6 +372,20 @@ def _trial(t_start, y, V, c, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k
 
 
 @kernel_function
+def _trial_call(t_start, y, V, c, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k):
+    """:func:`_trial` compiled once, as a function of its own."""
+    _trial(t_start, y, V, c, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k)
+
+
+# The trial of the located sub-steps (four sites in _substeps_body). Inlined, every site is a
+# copy of four right-hand sides and Jacobians, and for a large model those copies are most of
+# numba's compile time (straight_bevel_7dof: 245 s inlined, 105 s called); for a small model
+# the call costs speed instead (sbg_mesh: +17 % scalar, +32 % ensemble). Same operations either
+# way, so the same numbers to the last bit (benchmarks/README.md, "Compile time").
+_substep_trial = _trial_call if SUBSTEP_CALLS else _trial
+
+
+@kernel_function
 def _crossed(g, s):
     """True if some switching function has left the side recorded in s (a surface the motion
     slides on, s_i = 0, is left through :func:`_side_rates` instead)."""
@@ -610,7 +628,7 @@ def _substeps_body(
         rem = h - off
         t_start = tau0 + off
         excitation(t_start, p, ew[0])
-        _trial(t_start, y, V, rem, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k)
+        _substep_trial(t_start, y, V, rem, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k)
         switching(t_start + rem, ynew, p, ge)
         slide = _sliding_surface(s)
         leave = 0  # sliding: -1 / +1 the side the motion leaves into within this sub-step
@@ -652,7 +670,9 @@ def _substeps_body(
                 c = (fa * b - fb * a) / (fa - fb)
                 if not (c > a and c < b):
                     c = 0.5 * (a + b)
-                _trial(t_start, y, V, c, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, 0)
+                _substep_trial(
+                    t_start, y, V, c, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, 0
+                )
                 switching(t_start + c, ynew, p, ge)
                 fc = ge[i]
                 if abs(fc) <= gtol or b - a <= 1e-15 * h:
@@ -679,7 +699,9 @@ def _substeps_body(
                 c = (fa * b - fb * a) / (fa - fb)
                 if not (c > a and c < b):
                     c = 0.5 * (a + b)
-                _trial(t_start, y, V, c, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, 0)
+                _substep_trial(
+                    t_start, y, V, c, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, 0
+                )
                 hm, hp = _side_rates(t_start + c, ynew, ew[2], p, s, slide, ytmp, wy[3])
                 fc = hm if leave < 0 else -hp
                 if abs(fc) <= gtol or b - a <= 1e-15 * h:
@@ -691,7 +713,9 @@ def _substeps_body(
                 exiting = True
         # Land on the earliest surface with the tangent vectors, then apply the event.
         t_event = t_start + theta_min
-        _trial(t_start, y, V, theta_min, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k)
+        _substep_trial(
+            t_start, y, V, theta_min, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k
+        )
         for i in range(DIM):
             y[i] = ynew[i]
             for j in range(k):
