@@ -759,9 +759,6 @@ def _step(
     s,
     g,
     ge,
-    gend,
-    crossed,
-    ew,
     ynew,
     Vnew,
     wy,
@@ -1025,8 +1022,6 @@ def _periods(
     s = stack_array_1d(N_SWITCH_ALLOC)
     g = stack_array_1d(N_SWITCH_ALLOC)
     ge = stack_array_1d(N_SWITCH_ALLOC)
-    gend = stack_array_1d(N_SWITCH_ALLOC)
-    crossed = stack_array_1d(N_SWITCH_ALLOC)
     ynew = stack_array_1d(DIM)
     Vnew = stack_array_2d(DIM, N_TANGENT)
     wy = stack_array_2d(4, DIM)
@@ -1034,7 +1029,6 @@ def _periods(
     ytmp = stack_array_1d(DIM)
     Vtmp = stack_array_2d(DIM, N_TANGENT)
     jac = stack_array_2d(DIM, DIM)
-    ew = stack_array_2d(3, N_EXCITATION_ALLOC)
     es = stack_array_2d(3, N_EXCITATION_ALLOC)
     info = stack_array_1d(2)
     lsum = stack_array_1d(N_TANGENT)
@@ -1112,9 +1106,6 @@ def _periods(
                 s,
                 g,
                 ge,
-                gend,
-                crossed,
-                ew,
                 ynew,
                 Vnew,
                 wy,
@@ -1147,9 +1138,6 @@ def _periods(
                     sz,
                     g,
                     ge,
-                    gend,
-                    crossed,
-                    ew,
                     ynew,
                     Vnew,
                     wy,
