@@ -313,7 +313,9 @@ def _info_lines(reader) -> list[str]:
         f"command   {h.command}",
         f"version   gearsweep {h.gearsweep_version}, schema {h.schema_version}; "
         + ", ".join(f"{k} {v}" for k, v in h.versions.items()),
-        f"workers   {h.jobs_used} used of {h.jobs} ({h.backend}); resumed {h.resumes} time(s)",
+        f"workers   {h.jobs_used} used of {h.jobs} ({h.backend}"
+        + (f", {h.start_method}ed" if h.start_method else "")
+        + f"); resumed {h.resumes} time(s)",
     ]
     if h.derived_params:
         out.append("derived   " + _assignments(h.derived_params))

@@ -359,6 +359,7 @@ def header(study: str, model: str = "sbg_mesh", schema_version: int = SCHEMA_VER
         "jobs": 1,
         "jobs_used": 1,
         "backend": "loky",
+        "start_method": "",
     }
 
 

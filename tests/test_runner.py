@@ -249,7 +249,10 @@ def test_forked_and_spawned_workers_give_the_in_process_numbers(tmp_path):
         )
         with open_store(two.store) as r:
             assert r.header().jobs_used == 2
+            assert r.header().start_method == start
         assert_same_lines(one.store, two.store)
+    with open_store(one.store) as r:
+        assert r.header().start_method == ""  # no worker process
 
 
 def test_fork_start_is_refused_where_there_is_no_fork(tmp_path, monkeypatch):

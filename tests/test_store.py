@@ -145,6 +145,7 @@ HEADER = {
     "jobs": 1,
     "jobs_used": 1,
     "backend": "loky",
+    "start_method": "",
 }
 N, SAMPLES, K = 6, 5, 1
 

@@ -279,6 +279,7 @@ def store_header(study: Study, model: Model, command: str, jobs: int, backend: s
         "jobs": jobs,
         "jobs_used": jobs,
         "backend": backend,
+        "start_method": "",
     }
 
 

@@ -442,8 +442,11 @@ def _run_locked(
                     exit_code=exc.exit_code,
                     resumed=resumed,
                 )
+            workers = start if backend == "loky" and used > 1 else ""
             path = writer.finish(
-                {"jobs": jobs, "jobs_used": used, "backend": backend}, stochastic, events
+                {"jobs": jobs, "jobs_used": used, "backend": backend, "start_method": workers},
+                stochastic,
+                events,
             )
     except BaseException:
         writer.close()

@@ -153,6 +153,11 @@ ROOT = GroupSpec(
         AttrSpec("jobs", "int", "worker processes asked for"),
         AttrSpec("jobs_used", "int", "worker processes used (1: in-process)"),
         AttrSpec("backend", "str", "loky or dask"),
+        AttrSpec(
+            "start_method",
+            "str",
+            "how the local worker processes started: fork or spawn ('' in-process or on Dask)",
+        ),
         AttrSpec("resumes", "int", "times the run was resumed after an interruption"),
     ),
 )

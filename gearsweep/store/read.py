@@ -88,6 +88,7 @@ class StoreHeader:
     jobs: int
     jobs_used: int
     backend: str
+    start_method: str
     resumes: int
     journal_records: int = 0
 
