@@ -1,9 +1,9 @@
-"""The located sub-steps' RK4 trial, inlined or called (Model.substep_trial_called()).
+"""The located sub-steps' RK4 trial, inlined or called (``Model.substep_calls``).
 
-Large models call one compiled copy of the trial instead of inlining it at the four sites of
-the sub-steps (numba's compile time: straight_bevel_7dof 245 s inlined, 105 s called). The
-two kernels do the same floating-point operations in the same order, so their numbers are the
-same to the last bit.
+The large built-in models call one compiled copy of the trial instead of inlining it at the
+four sites of the sub-steps (numba's compile time: straight_bevel_7dof 245 s inlined, 105 s
+called). The two kernels do the same floating-point operations in the same order, so their
+numbers are the same to the last bit.
 """
 
 from __future__ import annotations
@@ -16,21 +16,17 @@ import pytest
 from gearsweep.models import get_model, model_names
 from gearsweep.solvers.codegen import kernel_module, kernel_source
 
+CALLED = {"straight_bevel_7dof", "sbg_8dof", "sbg_bearings"}  # measured: benchmarks/README.md
+
 
 @pytest.mark.parametrize("name", model_names())
-def test_models_above_eight_states_call_the_trial(name):
+def test_the_large_built_in_models_call_the_trial(name):
     model = get_model(name)
-    called = model.dim > 8
-    assert model.substep_trial_called() is called
+    called = name in CALLED
+    assert model.substep_calls is called
     assert f"\nSUBSTEP_CALLS = {called}\n" in kernel_source(model, 1)
-
-
-def test_a_model_may_choose_either_way():
-    mesh = get_model("sbg_mesh")
-    assert not mesh.substep_trial_called()
-    assert dataclasses.replace(mesh, substep_calls=True).substep_trial_called()
-    big = get_model("sbg_8dof")
-    assert not dataclasses.replace(big, substep_calls=False).substep_trial_called()
+    other = dataclasses.replace(model, substep_calls=not called)
+    assert f"\nSUBSTEP_CALLS = {not called}\n" in kernel_source(other, 1)
 
 
 def test_both_kernels_of_a_model_keep_their_files(tmp_path, monkeypatch):

@@ -294,8 +294,13 @@ class Model:
         frequency alone, labelled ω)
     ensemble_lanes : points the ensemble kernel integrates in lockstep (0: chosen from
         ``dim``, see :meth:`lanes`; 1: never in lockstep)
-    substep_calls : whether the kernel's located sub-steps call their RK4 trial rather than
-        inline it at its four sites (None: chosen from ``dim``, see :meth:`substep_trial_called`)
+    substep_calls : the kernel's located sub-steps call one compiled copy of their RK4 trial
+        instead of inlining it at its four sites. Halves numba's compile time of a large model
+        (straight_bevel_7dof: 245 s inlined, 105 s called); costs speed where events are
+        frequent (a synthetic 38-state chain with an event in half of its steps: 22-44 % per
+        step), nothing measurable for the built-in large models (events in 0-3 % of the
+        steps). Set by the built-in models it was measured for; benchmarks/README.md,
+        "Compile time"
     """
 
     name: str
@@ -323,7 +328,7 @@ class Model:
     physical: PhysicalInputs | None = None
     excitation_orders: Callable[[dict], list[tuple[str, float]]] | None = None
     ensemble_lanes: int = 0
-    substep_calls: bool | None = None
+    substep_calls: bool = False
 
     def lanes(self) -> int:
         """Lanes of the ensemble kernel: ``ensemble_lanes``, else 16 for up to 8 states and 1
@@ -333,17 +338,6 @@ class Model:
         if self.ensemble_lanes > 0:
             return int(self.ensemble_lanes)
         return 16 if self.dim <= 8 else 1
-
-    def substep_trial_called(self) -> bool:
-        """Whether the kernel's located sub-steps call their RK4 trial as a function of its own
-        (one compiled copy) instead of inlining it at its four sites: ``substep_calls``, else
-        for more than 8 states. Inlined, a large model's four copies of its right-hand side and
-        Jacobian take most of numba's compile time (straight_bevel_7dof, 14 states: 245 s
-        against 105 s called, a step as fast); a small model's step is slower called (sbg_mesh:
-        +17 %, spur_3dof with 6 exponents: 2.3x). benchmarks/README.md, "Compile time"."""
-        if self.substep_calls is not None:
-            return bool(self.substep_calls)
-        return self.dim > 8
 
     def excitation_order_list(self, params: dict) -> list[tuple[str, float]]:
         """[(label, order)] of the excitation frequencies (see ``excitation_orders``)."""

@@ -493,6 +493,7 @@ MODEL = Model(
     title="Spiral bevel gear pair, 8-DOF bending–torsion–axial model with backlash, resolved to "
     "7 DOF (seed 000, §1.2–§1.4; MODELS.md §1.5)",
     module=__name__,
+    substep_calls=True,  # compiles faster, steps as fast (benchmarks/README.md)
     parameters=[
         _from_mesh("zeta"),
         _p(

@@ -950,6 +950,7 @@ MODEL = Model(
     "contacts, potential-energy mesh stiffness, backlash and transmission error (seed 003; "
     "MODELS.md §4)",
     module=__name__,
+    substep_calls=True,  # compiles faster, steps as fast (benchmarks/README.md)
     parameters=[
         Parameter(
             "force",

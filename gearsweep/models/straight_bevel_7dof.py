@@ -651,6 +651,7 @@ MODEL = Model(
     title="Straight bevel gear pair, 7-DOF bending–torsion–axial model with tooth-surface "
     "friction, backlash and bearing clearance (seed 001; MODELS.md §2.6)",
     module=__name__,
+    substep_calls=True,  # compiles faster, steps as fast (benchmarks/README.md)
     parameters=[
         _p(
             "zeta",

@@ -117,7 +117,7 @@ PAIR_KERNEL = N_TANGENT == 0
 LANES = 16  # substituted by gearsweep.solvers.codegen
 # Whether the located sub-steps call their RK4 trial as a function of its own or have it
 # inlined at each of its four sites, a compile-time constant chosen per model
-# (Model.substep_trial_called()).
+# (Model.substep_calls).
 SUBSTEP_CALLS = False  # substituted by gearsweep.solvers.codegen
 
 # Status codes (gearsweep.solvers.status holds their messages)
@@ -379,9 +379,10 @@ def _trial_call(t_start, y, V, c, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, j
 
 # The trial of the located sub-steps (four sites in _substeps_body). Inlined, every site is a
 # copy of four right-hand sides and Jacobians, and for a large model those copies are most of
-# numba's compile time (straight_bevel_7dof: 245 s inlined, 105 s called); for a small model
-# the call costs speed instead (sbg_mesh: +17 % scalar, +32 % ensemble). Same operations either
-# way, so the same numbers to the last bit (benchmarks/README.md, "Compile time").
+# numba's compile time (straight_bevel_7dof: 245 s inlined, 105 s called); called, the trials
+# are slower (sbg_mesh: +17 % a step scalar, +32 % in lockstep; a 38-state chain with events
+# in half its steps: +22-44 %). Same operations either way, so the same numbers to the last
+# bit (benchmarks/README.md, "Compile time").
 _substep_trial = _trial_call if SUBSTEP_CALLS else _trial
 
 
