@@ -30,7 +30,7 @@ def _faster_ir_inlining() -> bool:
     gives the same IR (one scope, shared as in the original) in a fraction of the time. It
     also makes a second copy of every callee, "an unmutated copy of the callee_ir to return",
     that both of numba's callers discard; that copy is left out (sbg_mesh's kernel: 37.0 s to
-    34.6 s of compile time, the same machine code).
+    34.6 s of compile time, the same numbers).
 
     The method's source is patched at those two statements only when it reads exactly as in
     the numba version it was written against (0.68); otherwise nothing changes (compiles
