@@ -296,24 +296,36 @@ def _field(tau, y, V, e, p, s, g, plain, dy, dV, jac, k):
 def _rk4(tau, y, V, h, e1, e2, e3, p, s, g, plain, yout, Vout, wy, wV, ytmp, Vtmp, jac, k):
     """One classical RK4 step of size h from (y, V) at time tau; e1, e2, e3 are the excitation
     values at the start, middle and end of the step. Writes (yout, Vout); y and yout may not
-    alias."""
+    alias.
+
+    The four stages are one loop over a single copy of the field (the first stage's input is
+    a copy of (y, V)): every site of this function is inlined, and four copies of the model's
+    right-hand side and Jacobian at each of its six sites were most of numba's compile time
+    (sbg_mesh: 35 s against 20 s). The same operations, so the same numbers to the last bit,
+    and the same speed (benchmarks/README.md, "Compile time")."""
     hh = 0.5 * h
-    _field(tau, y, V, e1, p, s, g, plain, wy[0], wV[0], jac, k)
     for i in range(DIM):
-        ytmp[i] = y[i] + hh * wy[0, i]
+        ytmp[i] = y[i]
         for j in range(k):
-            Vtmp[i, j] = V[i, j] + hh * wV[0, i, j]
-    _field(tau + hh, ytmp, Vtmp, e2, p, s, g, plain, wy[1], wV[1], jac, k)
-    for i in range(DIM):
-        ytmp[i] = y[i] + hh * wy[1, i]
-        for j in range(k):
-            Vtmp[i, j] = V[i, j] + hh * wV[1, i, j]
-    _field(tau + hh, ytmp, Vtmp, e2, p, s, g, plain, wy[2], wV[2], jac, k)
-    for i in range(DIM):
-        ytmp[i] = y[i] + h * wy[2, i]
-        for j in range(k):
-            Vtmp[i, j] = V[i, j] + h * wV[2, i, j]
-    _field(tau + h, ytmp, Vtmp, e3, p, s, g, plain, wy[3], wV[3], jac, k)
+            Vtmp[i, j] = V[i, j]
+    for stage in range(4):
+        # stage times τ, τ + h/2, τ + h/2, τ + h; each stage's state from the one before
+        if stage == 0:
+            t_stage = tau
+            e = e1
+        elif stage == 3:
+            t_stage = tau + h
+            e = e3
+        else:
+            t_stage = tau + hh
+            e = e2
+        _field(t_stage, ytmp, Vtmp, e, p, s, g, plain, wy[stage], wV[stage], jac, k)
+        if stage < 3:
+            c = h if stage == 2 else hh
+            for i in range(DIM):
+                ytmp[i] = y[i] + c * wy[stage, i]
+                for j in range(k):
+                    Vtmp[i, j] = V[i, j] + c * wV[stage, i, j]
     h6 = h / 6.0
     for i in range(DIM):
         yout[i] = y[i] + h6 * (wy[0, i] + 2.0 * (wy[1, i] + wy[2, i]) + wy[3, i])
