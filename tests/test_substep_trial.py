@@ -1,9 +1,9 @@
 """The located sub-steps' RK4 trial, inlined or called (``Model.substep_calls``).
 
 The large built-in models call one compiled copy of the trial instead of inlining it at the
-four sites of the sub-steps (numba's compile time: straight_bevel_7dof 245 s inlined, 105 s
-called). The two kernels do the same floating-point operations in the same order, so their
-numbers are the same to the last bit.
+four sites of the sub-steps (numba's compile time, measured before the RK4 stages became one
+loop: straight_bevel_7dof 245 s inlined, 105 s called). The two kernels do the same
+floating-point operations in the same order, so their numbers are the same to the last bit.
 """
 
 from __future__ import annotations

@@ -295,8 +295,9 @@ class Model:
     ensemble_lanes : points the ensemble kernel integrates in lockstep (0: chosen from
         ``dim``, see :meth:`lanes`; 1: never in lockstep)
     substep_calls : the kernel's located sub-steps call one compiled copy of their RK4 trial
-        instead of inlining it at its four sites. Cuts numba's compile time of a large model
-        (straight_bevel_7dof: 245 s inlined, 105 s called; sbg_bearings 35.5 s, 29.0 s);
+        instead of inlining it at its four sites. Cut numba's compile time of a large model
+        (straight_bevel_7dof: 245 s inlined, 105 s called; sbg_bearings 35.5 s, 29.0 s;
+        measured while every RK4 stage was a copy of its own, before the stage loop);
         costs speed where events are frequent (a synthetic 38-state chain with an event in
         half of its steps: 22-44 % per step), nothing measurable for the built-in large
         models (events in 0-3 % of the steps). Set by the built-in models it was measured

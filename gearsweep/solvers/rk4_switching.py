@@ -390,11 +390,12 @@ def _trial_call(t_start, y, V, c, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, j
 
 
 # The trial of the located sub-steps (four sites in _substeps_body). Inlined, every site is a
-# copy of four right-hand sides and Jacobians, and for a large model those copies are most of
-# numba's compile time (straight_bevel_7dof: 245 s inlined, 105 s called); called, the trials
-# are slower (sbg_mesh: +17 % a step scalar, +32 % in lockstep; a 38-state chain with events
-# in half its steps: +22-44 %). Same operations either way, so the same numbers to the last
-# bit (benchmarks/README.md, "Compile time").
+# copy of the model's right-hand side and Jacobian (one since the RK4 stages are a loop; four
+# before), and for a large model those copies were most of numba's compile time
+# (straight_bevel_7dof with four: 245 s inlined, 105 s called); called, the trials are slower
+# (sbg_mesh: +17 % a step scalar, +32 % in lockstep; a 38-state chain with events in half its
+# steps: +22-44 %). Same operations either way, so the same numbers to the last bit
+# (benchmarks/README.md, "Compile time").
 _substep_trial = _trial_call if SUBSTEP_CALLS else _trial
 
 
