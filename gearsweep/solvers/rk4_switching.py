@@ -296,13 +296,44 @@ def _field(tau, y, V, e, p, s, g, plain, dy, dV, jac, k):
 def _rk4(tau, y, V, h, e1, e2, e3, p, s, g, plain, yout, Vout, wy, wV, ytmp, Vtmp, jac, k):
     """One classical RK4 step of size h from (y, V) at time tau; e1, e2, e3 are the excitation
     values at the start, middle and end of the step. Writes (yout, Vout); y and yout may not
-    alias.
+    alias."""
+    hh = 0.5 * h
+    _field(tau, y, V, e1, p, s, g, plain, wy[0], wV[0], jac, k)
+    for i in range(DIM):
+        ytmp[i] = y[i] + hh * wy[0, i]
+        for j in range(k):
+            Vtmp[i, j] = V[i, j] + hh * wV[0, i, j]
+    _field(tau + hh, ytmp, Vtmp, e2, p, s, g, plain, wy[1], wV[1], jac, k)
+    for i in range(DIM):
+        ytmp[i] = y[i] + hh * wy[1, i]
+        for j in range(k):
+            Vtmp[i, j] = V[i, j] + hh * wV[1, i, j]
+    _field(tau + hh, ytmp, Vtmp, e2, p, s, g, plain, wy[2], wV[2], jac, k)
+    for i in range(DIM):
+        ytmp[i] = y[i] + h * wy[2, i]
+        for j in range(k):
+            Vtmp[i, j] = V[i, j] + h * wV[2, i, j]
+    _field(tau + h, ytmp, Vtmp, e3, p, s, g, plain, wy[3], wV[3], jac, k)
+    h6 = h / 6.0
+    for i in range(DIM):
+        yout[i] = y[i] + h6 * (wy[0, i] + 2.0 * (wy[1, i] + wy[2, i]) + wy[3, i])
+        for j in range(k):
+            Vout[i, j] = V[i, j] + h6 * (
+                wV[0, i, j] + 2.0 * (wV[1, i, j] + wV[2, i, j]) + wV[3, i, j]
+            )
 
-    The four stages are one loop over a single copy of the field (the first stage's input is
-    a copy of (y, V)): every site of this function is inlined, and four copies of the model's
-    right-hand side and Jacobian at each of its six sites were most of numba's compile time
-    (sbg_mesh: 35 s against 20 s). The same operations, so the same numbers to the last bit,
-    and the same speed (benchmarks/README.md, "Compile time")."""
+
+@kernel_inline
+def _rk4_stage_loop(
+    tau, y, V, h, e1, e2, e3, p, s, g, plain, yout, Vout, wy, wV, ytmp, Vtmp, jac, k
+):
+    """:func:`_rk4` with its four stages as one loop over a single copy of the field (the
+    first stage reads a copy of (y, V)): the same operations in the same order, so the same
+    numbers to the last bit, in a fraction of numba's compile time. Every RK4 step is inlined
+    (the sub-steps' trial at four sites, the regular step at two), and with the stages
+    written out each site holds four copies of the model's right-hand side and Jacobian: most
+    of the compile time (spur_3dof with 6 exponents: 95 s written out, 29-33 s as a loop). Where
+    each is used: see :data:`_step_rk4`."""
     hh = 0.5 * h
     for i in range(DIM):
         ytmp[i] = y[i]
@@ -335,6 +366,17 @@ def _rk4(tau, y, V, h, e1, e2, e3, p, s, g, plain, yout, Vout, wy, wV, ytmp, Vtm
             )
 
 
+#: states from which the regular step's RK4 is the stage loop too (the sub-steps' trial is the
+#: loop for every model)
+STAGE_LOOP_DIM = 4
+# The regular step, the kernel's hot path. The stage loop compiled 1.4-2.6x faster for the
+# models of 4 states or more and ran as fast (spur_3dof, sbg_8dof, sbg_bearings) or faster
+# (straight_bevel_7dof); for a 2-state model the written-out stages compile in little time
+# and ran 13-20 % faster where the field has a jump surface (the friction example), the same
+# for sbg_mesh (benchmarks/README.md, "Compile time: the RK4 stages as one loop").
+_step_rk4 = _rk4_stage_loop if DIM >= STAGE_LOOP_DIM else _rk4
+
+
 @kernel_inline
 def _illinois(a, fa, b, fb, c, fc, side, towards_b):
     """One Illinois step of regula falsi: the new point (c, fc) replaces b (``towards_b``, it
@@ -360,7 +402,7 @@ def _trial(t_start, y, V, c, ew, p, s, g, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k
     the excitation at its middle and end into ew[1], ew[2] (ew[0] holds the start's)."""
     excitation(t_start + 0.5 * c, p, ew[1])
     excitation(t_start + c, p, ew[2])
-    _rk4(
+    _rk4_stage_loop(
         t_start,
         y,
         V,
@@ -789,7 +831,7 @@ def _step(
     """One step of size h from time tau: a trial RK4 step, redone through the events when a
     switching function changed sign. Returns the events located, or a negative code of
     :func:`_substeps`."""
-    _rk4(tau, y, V, h, e1, e2, e3, p, s, g, plain, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k)
+    _step_rk4(tau, y, V, h, e1, e2, e3, p, s, g, plain, ynew, Vnew, wy, wV, ytmp, Vtmp, jac, k)
     crossing = False
     if locate:
         switching(tau + h, ynew, p, ge)
