@@ -75,6 +75,65 @@ def _faster_ir_inlining() -> bool:
 
 FASTER_INLINING = _faster_ir_inlining()
 
+#: numba's ``Cache.load_overload`` as written in the version the patch below was made for
+_CACHE_LOAD_SOURCE = '''\
+def load_overload(self, sig, target_context):
+    """
+    Load and recreate the cached object for the given signature,
+    using the *target_context*.
+    """
+    # Refresh the context to ensure it is initialized
+    target_context.refresh()
+    with self._guard_against_spurious_io_errors():
+        return self._load_overload(sig, target_context)
+    # None returned if the `with` block swallows an exception
+'''
+
+
+def _cache_loads_without_refresh() -> bool:
+    """Load cached kernels without numba's ``target_context.refresh()`` first.
+
+    Before every load from the on-disk cache numba refreshes the target context: it imports
+    all of its lowering registries (arrays, linear algebra with scipy.linalg, random,
+    typed containers, ...) and initializes its runtime. A cached function needs only the
+    runtime (NRT: its allocation functions must be linked); the registries are needed to
+    compile, and every compile refreshes the context itself (``CompilerBase.__init__``), as
+    does a lowering lookup that misses. Measured: the refresh took 0.36-0.64 s of a run's
+    1.0-1.2 s start-up (benchmarks/README.md, "Start-up").
+
+    Patched only when numba's method reads exactly as :data:`_CACHE_LOAD_SOURCE`; otherwise
+    numba is left as it is. ``GEARSWEEP_LAZY_REFRESH=0`` leaves it too. Returns whether the
+    patch is in place. The loaded code is the same either way.
+    """
+    import inspect
+    import textwrap
+
+    from numba.core import caching
+    from numba.core.runtime import rtsys
+
+    if getattr(caching.Cache.load_overload, "_gearsweep_patched", False):
+        return True
+    if os.environ.get("GEARSWEEP_LAZY_REFRESH", "1") == "0":
+        return False
+    try:
+        source = textwrap.dedent(inspect.getsource(caching.Cache.load_overload))
+    except (OSError, TypeError):  # pragma: no cover - no source available
+        return False
+    if source != _CACHE_LOAD_SOURCE:
+        return False
+
+    def load_overload(self, sig, target_context):
+        rtsys.initialize(target_context)  # what the loaded code calls (idempotent)
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+
+    load_overload._gearsweep_patched = True
+    caching.Cache.load_overload = load_overload
+    return True
+
+
+LAZY_REFRESH = _cache_loads_without_refresh()
+
 kernel_function = njit(cache=True, _nrt=False)
 kernel_inline = njit(cache=True, _nrt=False, inline="always")
 
