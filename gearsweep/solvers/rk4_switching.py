@@ -293,6 +293,19 @@ def _field(tau, y, V, e, p, s, g, plain, dy, dV, jac, k):
 
 
 @kernel_inline
+def _rk4_combine(y, V, h, wy, wV, yout, Vout, k):
+    """The RK4 step's end from its four stages wy (4, DIM), wV (4, DIM, k):
+    y + h/6 (k1 + 2 (k2 + k3) + k4), and the same for V."""
+    h6 = h / 6.0
+    for i in range(DIM):
+        yout[i] = y[i] + h6 * (wy[0, i] + 2.0 * (wy[1, i] + wy[2, i]) + wy[3, i])
+        for j in range(k):
+            Vout[i, j] = V[i, j] + h6 * (
+                wV[0, i, j] + 2.0 * (wV[1, i, j] + wV[2, i, j]) + wV[3, i, j]
+            )
+
+
+@kernel_inline
 def _rk4(tau, y, V, h, e1, e2, e3, p, s, g, plain, yout, Vout, wy, wV, ytmp, Vtmp, jac, k):
     """One classical RK4 step of size h from (y, V) at time tau; e1, e2, e3 are the excitation
     values at the start, middle and end of the step. Writes (yout, Vout); y and yout may not
@@ -314,13 +327,7 @@ def _rk4(tau, y, V, h, e1, e2, e3, p, s, g, plain, yout, Vout, wy, wV, ytmp, Vtm
         for j in range(k):
             Vtmp[i, j] = V[i, j] + h * wV[2, i, j]
     _field(tau + h, ytmp, Vtmp, e3, p, s, g, plain, wy[3], wV[3], jac, k)
-    h6 = h / 6.0
-    for i in range(DIM):
-        yout[i] = y[i] + h6 * (wy[0, i] + 2.0 * (wy[1, i] + wy[2, i]) + wy[3, i])
-        for j in range(k):
-            Vout[i, j] = V[i, j] + h6 * (
-                wV[0, i, j] + 2.0 * (wV[1, i, j] + wV[2, i, j]) + wV[3, i, j]
-            )
+    _rk4_combine(y, V, h, wy, wV, yout, Vout, k)
 
 
 @kernel_inline
@@ -357,19 +364,13 @@ def _rk4_stage_loop(
                 ytmp[i] = y[i] + c * wy[stage, i]
                 for j in range(k):
                     Vtmp[i, j] = V[i, j] + c * wV[stage, i, j]
-    h6 = h / 6.0
-    for i in range(DIM):
-        yout[i] = y[i] + h6 * (wy[0, i] + 2.0 * (wy[1, i] + wy[2, i]) + wy[3, i])
-        for j in range(k):
-            Vout[i, j] = V[i, j] + h6 * (
-                wV[0, i, j] + 2.0 * (wV[1, i, j] + wV[2, i, j]) + wV[3, i, j]
-            )
+    _rk4_combine(y, V, h, wy, wV, yout, Vout, k)
 
 
 #: states from which the regular step's RK4 is the stage loop too (the sub-steps' trial is the
 #: loop for every model)
 STAGE_LOOP_DIM = 4
-# The regular step, the kernel's hot path. The stage loop compiled 1.4-2.6x faster for the
+# The regular step, the kernel's hot path. The stage loop compiled 1.4-2.9x faster for the
 # models of 4 states or more and ran as fast (spur_3dof, sbg_8dof, sbg_bearings) or faster
 # (straight_bevel_7dof); for a 2-state model the written-out stages compile in little time
 # and ran 13-20 % faster where the field has a jump surface (the friction example), the same
