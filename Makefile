@@ -8,7 +8,7 @@ STAMP_DEV := $(VENV)/.installed-dev
 CONFIG ?= configs/sbg_backlash.yaml
 JOBS ?=
 
-.PHONY: run test test-slow bench lint plots reproduce clean
+.PHONY: run test test-slow bench lint plots reproduce clean bytecode
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -22,20 +22,27 @@ $(STAMP_DEV): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet -e '.[dev]'
 	touch $@ $(STAMP)
 
-run: $(STAMP)
+# The package's bytecode, written even where PYTHONDONTWRITEBYTECODE is set (container images
+# often set it; an editable install leaves no .pyc): without it every `gearsweep` command
+# compiles its ~55 modules from source again, 0.1-0.3 s of a 0.8 s start-up. Up to date: a stat
+# per file.
+bytecode: | $(PY)
+	$(PY) -m compileall -q gearsweep
+
+run: $(STAMP) bytecode
 	$(GS) run $(CONFIG) --overwrite $(if $(JOBS),-j $(JOBS))
 	$(GS) plot
 
 # the suite on every core (pytest-xdist), a test file per worker: the files that share a
 # compiled kernel or a session fixture stay together; TEST_JOBS=0 runs it in this process
 TEST_JOBS ?= auto
-test: $(STAMP_DEV)
+test: $(STAMP_DEV) bytecode
 	$(PY) -m pytest -q -n $(TEST_JOBS) --dist loadfile --durations=25
 
-test-slow: $(STAMP_DEV)
+test-slow: $(STAMP_DEV) bytecode
 	$(PY) -m pytest -q -m slow -n $(TEST_JOBS) --dist loadfile
 
-bench: $(STAMP)
+bench: $(STAMP) bytecode
 	$(PY) benchmarks/bench.py
 	$(PY) benchmarks/bench_stochastic.py
 	$(PY) benchmarks/bench_size.py
@@ -57,7 +64,7 @@ SEED_STUDIES := sbg_backlash sbg_backlash_d3_1 sbg_misalignment spur_3dof_freque
 	straight_bevel_frequency straight_bevel_frequency_derived straight_bevel_damping \
 	sbg_bearings_force sbg_bearings_experiment
 
-reproduce: $(STAMP)
+reproduce: $(STAMP) bytecode
 	@mkdir -p $(REPRO)
 	@for s in $(SEED_STUDIES); do \
 		n=$$(basename $$s); echo "== $$s"; start=$$(date +%s); \
@@ -70,7 +77,7 @@ reproduce: $(STAMP)
 	$(PY) configs/checks/compare_lle.py $(REPRO)/sbg_8dof_rigid.h5 \
 		$(REPRO)/sbg_8dof_rigid_reduced.h5 --tolerance 1e-3 --plot $(REPRO)/sbg_8dof_rigid_check.png
 
-plots: $(STAMP)
+plots: $(STAMP) bytecode
 	$(GS) plot
 
 clean:

@@ -23,6 +23,7 @@ import importlib
 import importlib.util
 import inspect
 import os
+import py_compile
 import re
 import sys
 import tempfile
@@ -155,6 +156,7 @@ def kernel_module(model: Model | str, n_tangent: int = 1) -> ModuleType:
             fh.write(source)
         os.replace(tmp, path)
         _remove_stale(directory, key, path)
+    _write_bytecode(path)
     name = f"gearsweep._kernels.{path.stem}"
     spec = importlib.util.spec_from_file_location(name, path)
     assert spec is not None and spec.loader is not None
@@ -163,6 +165,20 @@ def kernel_module(model: Model | str, n_tangent: int = 1) -> ModuleType:
     spec.loader.exec_module(module)
     _loaded[key] = module
     return module
+
+
+def _write_bytecode(path: Path) -> None:
+    """Write the kernel file's .pyc if it is missing or stale, even where
+    PYTHONDONTWRITEBYTECODE is set: the import would otherwise compile the 1 800-line file from
+    source in every process (18 ms of each start-up). A directory that cannot be written just
+    leaves the import to compile it."""
+    cached = Path(importlib.util.cache_from_source(str(path)))
+    try:
+        if cached.exists() and cached.stat().st_mtime >= path.stat().st_mtime:
+            return
+        py_compile.compile(str(path), cfile=str(cached), doraise=True)
+    except (OSError, py_compile.PyCompileError):
+        pass
 
 
 def _remove_stale(directory: Path, key: str, current: Path) -> None:
