@@ -189,6 +189,29 @@ def test_records_of_the_runner_equal_one_point_at_a_time():
         assert rec.zero_one == one.zero_one or (np.isnan(rec.zero_one) and np.isnan(one.zero_one))
 
 
+def test_untracked_switch_range_changes_no_other_number():
+    """switch_range=False (a stochastic study's lean draws): the range is NaN, every other
+    output of both kernels is what it is with the range tracked, to the last bit."""
+    model = get_model("sbg_mesh")
+    prms = _points(model, MESH, "backlash", np.linspace(0.2, 1.95, 20))
+    lanes, alone = _both(model, prms, **SHORT)
+    lanes_off, alone_off = _both(model, prms, switch_range=False, **SHORT)
+    for tracked, untracked in ((lanes, lanes_off), (alone, alone_off)):
+        for a, b in zip(tracked, untracked, strict=True):
+            assert np.isfinite(a.switch_range).all() and a.switch_range.shape == (2, 2)
+            assert b.switch_range.shape == (2, 2) and np.isnan(b.switch_range).all()
+            b.switch_range = a.switch_range
+        _assert_same(tracked, untracked)
+    study = resolve_study(STUDY)
+    settings = [study.point_settings("backlash", float(b)) for b in np.linspace(0.3, 1.9, 21)]
+    full = compute_points(model, study, settings)
+    lean = compute_points(model, study, settings, lean=True)
+    for a, b in zip(full, lean, strict=True):
+        assert np.isfinite(a.switch_range).all() and np.isnan(b.switch_range).all()
+        assert np.array_equal(a.lyapunov, b.lyapunov) and np.array_equal(a.poincare, b.poincare)
+        assert (a.motion, a.period, a.status) == (b.motion, b.period, b.status)
+
+
 def test_store_is_the_same_with_the_ensemble_off(tmp_path):
     study = resolve_study(STUDY)
     off = resolve_study({**STUDY, "solver": {**STUDY["solver"], "ensemble": "off"}})

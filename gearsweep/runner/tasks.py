@@ -81,7 +81,8 @@ class _PointJob:
     wanted: int
     history: bool
     spectra: bool
-    #: the kernel's numbers only (LLE, motion, period, status): no RMS, no 0–1 test
+    #: the kernel's numbers only (LLE, motion, period, status): no RMS, no switching range,
+    #: no 0–1 test
     lean: bool = False
 
     def options(self, study: Study, obs_index: list[int]) -> dict:
@@ -96,6 +97,7 @@ class _PointJob:
             observables=obs_index,
             max_poincare=self.wanted,
             rms=analysis.rms and not self.lean,
+            switch_range=not self.lean,
             max_switches=sv.max_switches_per_step,
         )
 
@@ -246,8 +248,8 @@ def compute_point(
         state components, then every observable of the model); its spectra are computed
     spectra : compute the ``analysis.spectrum`` spectra of this point (a sweep point with
         ``spectrum.sweep``) from the first analysed periods, every step
-    lean : the kernel's LLE, motion, period and status only (no RMS, no 0–1 test: what a
-        stochastic study's draws need); those numbers are the same either way
+    lean : the kernel's LLE, motion, period and status only (no RMS, no switching range, no
+        0–1 test: what a stochastic study's draws need); those numbers are the same either way
 
     Returns
     -------

@@ -34,8 +34,8 @@ class PointResult:
     sliding : (surface index, time) where the motion started to slide on a jump surface
         (status SLIDING), else None
     switch_range : (n_switch, 2) least and greatest value of each switching function over
-        the analysed periods (NaN: none analysed); a sign change of either along a parameter
-        is a grazing of that surface
+        the analysed periods (NaN: none analysed, or not tracked: ``switch_range=False``); a
+        sign change of either along a parameter is a grazing of that surface
     """
 
     status: int
@@ -82,6 +82,7 @@ def integrate(
     observables: list[int] | None = None,
     max_poincare: int = 200,
     rms: bool = True,
+    switch_range: bool = True,
     locate: bool = True,
     max_switches: int = 64,
     tangents: np.ndarray | None = None,
@@ -105,6 +106,10 @@ def integrate(
     ``history_stride`` > 0 records every that many steps of the analysed periods, at most
     ``history_samples`` rows (default: all the periods give); ``history_observables`` adds
     every model observable after the state components (``history`` (n, dim + n_obs)).
+
+    ``switch_range=False`` leaves the switching range untracked (``switch_range`` NaN): a
+    stochastic study's draws do not read it, and it costs about 17 % of an ensemble step; every
+    other number is the same to the last bit.
     """
     dim = model.dim
     pair = method == "two_trajectory"
@@ -143,6 +148,7 @@ def integrate(
         obs_index,
         int(max_poincare),
         bool(rms),
+        bool(switch_range),
         int(history_stride),
         hist,
         float(RUNAWAY_LIMIT),
@@ -198,6 +204,7 @@ def integrate_ensemble(
     observables: list[int] | None = None,
     max_poincare: int = 200,
     rms: bool = True,
+    switch_range: bool = True,
     max_switches: int = 64,
 ) -> list[PointResult]:
     """Integrate several points in lockstep with the ensemble kernel, ``model.lanes()`` at a
@@ -251,6 +258,7 @@ def integrate_ensemble(
                 obs_index,
                 int(max_poincare),
                 bool(rms),
+                bool(switch_range),
                 float(RUNAWAY_LIMIT),
                 active,
             )

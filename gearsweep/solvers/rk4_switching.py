@@ -922,6 +922,7 @@ def integrate_point(
     obs_index,
     max_poincare,
     want_rms,
+    want_range,
     hist_stride,
     hist,
     runaway_limit,
@@ -946,6 +947,7 @@ def integrate_point(
     obs_index : (n_obs_out,) int64 indices of the observables to sample and RMS
     max_poincare : samples kept, from the last analysed periods
     want_rms : accumulate RMS of the selected observables over the analysed periods
+    want_range : track the switching range (``switch_range``; NaN without it)
     hist_stride : record the state every hist_stride steps of the analysed periods (0: none)
     hist : (n_hist, dim) output buffer for the history, filled from the first analysed
         period on until full; (n_hist, dim + n_observables): every observable of the model
@@ -998,6 +1000,7 @@ def integrate_point(
         renormalize,
         obs_index,
         want_rms,
+        want_range,
         hist_stride,
         hist,
         runaway_limit,
@@ -1047,6 +1050,7 @@ def _periods(
     renormalize,
     obs_index,
     want_rms,
+    want_range,
     hist_stride,
     hist,
     runaway_limit,
@@ -1212,7 +1216,7 @@ def _periods(
                     status = SWITCH_LIMIT if ev == -1 else SLIDING
                     break
                 n_events_pair += ev
-            if analysed and N_SWITCH > 0:
+            if analysed and want_range and N_SWITCH > 0:
                 switching(tau + h, y, p, gcur)
                 _track_range(gcur, gp1, gp2, gmin, gmax, n_range)
                 n_range += 1
@@ -1398,6 +1402,7 @@ def integrate_ensemble(
     obs_index,
     max_poincare,
     want_rms,
+    want_range,
     runaway_limit,
     active,
 ):
@@ -1413,7 +1418,7 @@ def integrate_ensemble(
     period : (LANES,) forcing period of each lane (dimensionless time)
     periodic : the excitation of every lane is periodic with its period
     steps_per_period, transient_periods, periods, max_switches, obs_index, max_poincare,
-    want_rms, runaway_limit : as in :func:`integrate_point` (shared by the lanes)
+    want_rms, want_range, runaway_limit : as in :func:`integrate_point` (shared by the lanes)
     active : (LANES,) bool, lanes to integrate (the others fill a partial block; their
         outputs are NaN, status OK, nothing done)
 
@@ -1463,6 +1468,7 @@ def integrate_ensemble(
         max_switches,
         obs_index,
         want_rms,
+        want_range,
         runaway_limit,
         active,
         table,
@@ -1515,6 +1521,7 @@ def _ensemble_periods(
     max_switches,
     obs_index,
     want_rms,
+    want_range,
     runaway_limit,
     active,
     table,
@@ -1715,7 +1722,7 @@ def _ensemble_periods(
                 n_events[m] += ev
                 if analysed:
                     counts[m, 0] += ev
-            if analysed and N_SWITCH > 0:
+            if analysed and want_range and N_SWITCH > 0:
                 for m in range(LANES):
                     switching(TAU[m] + H[m], Y[:, m], PT[:, m], GC[:, m])
                     _track_range(GC[:, m], GP1[:, m], GP2[:, m], GMIN[:, m], GMAX[:, m], n_range)
@@ -1724,7 +1731,7 @@ def _ensemble_periods(
                     observables(TEND[m], Y[:, m], E3[:, m], PT[:, m], OBS[:, m])
                     for q in range(N_OBSERVABLES):
                         RMS2[q, m] += OBS[q, m] ** 2
-            if analysed:
+            if analysed and want_range:
                 n_range += 1
         # End of a forcing period, per lane: checks, Poincaré sample, renormalization.
         for m in range(LANES):
