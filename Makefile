@@ -24,8 +24,8 @@ $(STAMP_DEV): pyproject.toml | $(PY)
 
 # The package's bytecode, written even where PYTHONDONTWRITEBYTECODE is set (container images
 # often set it; an editable install leaves no .pyc): without it every `gearsweep` command
-# compiles its ~55 modules from source again, 0.1-0.3 s of a 0.8 s start-up. Up to date: a stat
-# per file.
+# compiles its ~55 modules from source again (median start-up 1.035 s without, 0.905 s with;
+# benchmarks/README.md, "Start-up"). Up to date: a stat per file.
 bytecode: | $(PY)
 	$(PY) -m compileall -q gearsweep
 

@@ -108,8 +108,8 @@ def integrate(
     every model observable after the state components (``history`` (n, dim + n_obs)).
 
     ``switch_range=False`` leaves the switching range untracked (``switch_range`` NaN): a
-    stochastic study's draws do not read it, and it costs about 17 % of an ensemble step; every
-    other number is the same to the last bit.
+    stochastic study's draws do not read it, and it cost 17 % of an sbg_mesh ensemble step
+    (22.2 against 18.5 ns a lane-step); every other number is the same to the last bit.
     """
     dim = model.dim
     pair = method == "two_trajectory"
