@@ -272,3 +272,26 @@ def test_leaving_the_pool_does_not_wait_for_tasks_running_ahead(tmp_path):
 
     assert not _hangs(run_and_leave, seen), "leaving the pool waited for a task run ahead"
     assert seen.get("left")
+
+
+def test_local_workers_do_not_import_dask():
+    """The exceptions that mean a lost worker include Dask's KilledWorker only once Dask is in
+    use: importing distributed just to name it took 0.4 s of every parallel run's start."""
+    import subprocess
+
+    code = (
+        "import sys\n"
+        "from gearsweep.runner.pool import TaskPool, _lost_errors\n"
+        "with TaskPool(2, start_method='fork') as pool:\n"
+        "    assert pool.map([], None) == []\n"
+        "    pool.run([], lambda task, result: None)\n"
+        "assert 'distributed' not in sys.modules, 'distributed imported'\n"
+        "assert [e.__name__ for e in _lost_errors()] == ['BrokenProcessPool']\n"
+        "try:\n"
+        "    import distributed\n"
+        "except ImportError:\n"
+        "    sys.exit(0)\n"
+        "assert distributed.KilledWorker in _lost_errors()\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr

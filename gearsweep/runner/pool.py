@@ -303,14 +303,14 @@ class RunError(Exception):
 
 
 def _lost_errors() -> tuple[type[BaseException], ...]:
-    """Exceptions that mean the worker (not the task) failed."""
+    """Exceptions that mean the worker (not the task) failed: a broken local pool, and Dask's
+    KilledWorker once Dask is in use. Only a Dask client, which has imported distributed,
+    can raise that, so distributed is not imported here: on local workers that import was
+    0.4 s of every parallel run's start, before its first task (benchmarks/README.md)."""
     errors: list[type[BaseException]] = [BrokenProcessPool]
-    try:
-        from distributed import KilledWorker
-
-        errors.append(KilledWorker)
-    except ImportError:
-        pass
+    distributed = sys.modules.get("distributed")
+    if distributed is not None:
+        errors.append(distributed.KilledWorker)
     return tuple(errors)
 
 
