@@ -139,15 +139,17 @@ def preload_kernels(model_name: str, exponents: int, ensemble: bool) -> int:
     """Load (from numba's cache) the kernels a study's points call, in this process: what a
     worker does first, so that its first task computes at once. Returns the process id."""
     from gearsweep.models import get_model
+    from gearsweep.solvers.codegen import compile_lock
     from gearsweep.solvers.point import short_run, short_run_lanes
 
     model = get_model(model_name)
     params = model.defaults()
     y0 = model.default_initial_state(params)
     try:
-        short_run(model, params, y0, exponents)
-        if ensemble:
-            short_run_lanes(model, params, y0, exponents)
+        with compile_lock(model, exponents, ensemble):  # a host's workers compile once
+            short_run(model, params, y0, exponents)
+            if ensemble:
+                short_run_lanes(model, params, y0, exponents)
     except Exception:  # noqa: BLE001 - only a head start: the tasks report real failures
         pass
     return os.getpid()

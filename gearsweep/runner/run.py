@@ -35,6 +35,7 @@ from gearsweep.runner.plan import (
 )
 from gearsweep.runner.pool import RunError, TaskPool, prestart_workers, resolve_start_method
 from gearsweep.runner.sweep import SweepDriver
+from gearsweep.solvers.codegen import compile_lock
 from gearsweep.solvers.point import ensemble_available, short_run, short_run_lanes
 from gearsweep.solvers.status import is_failure
 from gearsweep.store import (
@@ -211,33 +212,36 @@ def warm_up(study: Study) -> float:
     params = study.model.params.as_dict()
     source = _model_file(model)
     k = study.analysis.lyapunov.exponents
-    try:
-        short_run(
-            model, params, _start_state(study, model, params), k, study.analysis.lyapunov.method
-        )
-    except NumbaError as exc:
-        first = str(exc).strip().splitlines()
-        detail = " ".join(line.strip() for line in first[:6] if line.strip())
-        raise RunError(
-            f"model {source}: its numba functions failed to compile ({type(exc).__name__}: "
-            f"{detail[:600]}); see docs/models.md for the signatures the engine calls"
-        ) from None
-    except Exception as exc:
-        raise RunError(
-            f"model {source}: computing one period at the study's parameters raised "
-            f"{type(exc).__name__}: {exc}"
-        ) from None
-    if wants_ensemble(study):
+    # spawned workers load the same kernels meanwhile: they wait for this compile
+    n_tangent = 0 if study.analysis.lyapunov.method == "two_trajectory" else k
+    with compile_lock(model, n_tangent, wants_ensemble(study)):
         try:
-            short_run_lanes(model, params, _start_state(study, model, params), k)
-        except Exception as exc:  # the one-point kernel works: the study runs without lanes
-            first = str(exc).strip().splitlines()
-            print(
-                f"warning: model {source}: the ensemble kernel does not compile "
-                f"({type(exc).__name__}: {first[0][:200] if first else ''}); its points run "
-                "one at a time (docs/models.md, the lane views)",
-                file=sys.stderr,
+            short_run(
+                model, params, _start_state(study, model, params), k, study.analysis.lyapunov.method
             )
+        except NumbaError as exc:
+            first = str(exc).strip().splitlines()
+            detail = " ".join(line.strip() for line in first[:6] if line.strip())
+            raise RunError(
+                f"model {source}: its numba functions failed to compile ({type(exc).__name__}: "
+                f"{detail[:600]}); see docs/models.md for the signatures the engine calls"
+            ) from None
+        except Exception as exc:
+            raise RunError(
+                f"model {source}: computing one period at the study's parameters raised "
+                f"{type(exc).__name__}: {exc}"
+            ) from None
+        if wants_ensemble(study):
+            try:
+                short_run_lanes(model, params, _start_state(study, model, params), k)
+            except Exception as exc:  # the one-point kernel works: the study runs without lanes
+                first = str(exc).strip().splitlines()
+                print(
+                    f"warning: model {source}: the ensemble kernel does not compile "
+                    f"({type(exc).__name__}: {first[0][:200] if first else ''}); its points run "
+                    "one at a time (docs/models.md, the lane views)",
+                    file=sys.stderr,
+                )
     return time.perf_counter() - t0
 
 

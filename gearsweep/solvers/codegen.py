@@ -18,6 +18,7 @@ installed package when writable, else ``~/.cache/gearsweep/kernels``.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib
 import importlib.util
@@ -140,15 +141,12 @@ def kernel_module(model: Model | str, n_tangent: int = 1) -> ModuleType:
     constant; per ensemble width, ``model.lanes()``; and per ``model.substep_calls``)."""
     if isinstance(model, str):
         model = get_model(model)
-    called = "_c" if model.substep_calls else ""
-    key = f"{kernel_key(model)}_k{int(n_tangent)}_l{int(model.lanes())}{called}"
+    key = _variant_key(model, n_tangent)
     if key in _loaded:
         return _loaded[key]
-    source = kernel_source(model, n_tangent)
-    digest = hashlib.sha1(source.encode()).hexdigest()[:10]
-    directory = kernel_dir()
+    path, source = _kernel_file(model, n_tangent)
+    directory = path.parent
     directory.mkdir(parents=True, exist_ok=True)
-    path = directory / f"kernel_{key}_{digest}.py"
     if not path.exists() or path.read_text() != source:
         # write atomically: workers may import the file while the parent writes it
         fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
@@ -165,6 +163,74 @@ def kernel_module(model: Model | str, n_tangent: int = 1) -> ModuleType:
     spec.loader.exec_module(module)
     _loaded[key] = module
     return module
+
+
+def _variant_key(model: Model, n_tangent: int) -> str:
+    called = "_c" if model.substep_calls else ""
+    return f"{kernel_key(model)}_k{int(n_tangent)}_l{int(model.lanes())}{called}"
+
+
+def _kernel_file(model: Model, n_tangent: int) -> tuple[Path, str]:
+    """The path :func:`kernel_module` keeps the kernel file at (it may not exist yet) and the
+    text it holds."""
+    source = kernel_source(model, n_tangent)
+    digest = hashlib.sha1(source.encode()).hexdigest()[:10]
+    return kernel_dir() / f"kernel_{_variant_key(model, n_tangent)}_{digest}.py", source
+
+
+def kernels_cached(model: Model, n_tangent: int, ensemble: bool) -> bool:
+    """Whether numba's cache holds an entry for the entry points a run calls (the one-point
+    kernel, and the ensemble kernel if ``ensemble``) of ``model`` with ``n_tangent`` tangent
+    vectors, written after the kernel file: an index file of each, newer than the file. Only
+    a hint (an entry may be for another CPU or signature, and NUMBA_CACHE_DIR moves the cache
+    elsewhere: False)."""
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return False
+    path, _ = _kernel_file(model, n_tangent)
+    names = ("integrate_point", "integrate_ensemble") if ensemble else ("integrate_point",)
+    try:
+        written = path.stat().st_mtime
+        cache = path.parent / "__pycache__"
+        return all(
+            any(index.stat().st_mtime >= written for index in cache.glob(f"{path.stem}.{f}-*.nbi"))
+            for f in names
+        )
+    except OSError:
+        return False
+
+
+@contextlib.contextmanager
+def compile_lock(model: Model | str, n_tangent: int = 1, ensemble: bool = False):
+    """Hold this model's kernels on this host while the block compiles them: processes that
+    start at once (spawned workers beside the run process, the Dask workers of one host)
+    compile each kernel once; the others wait, then load it from numba's cache. Where the
+    cache holds the kernels already (:func:`kernels_cached`) the block runs unlocked, so that
+    loads stay side by side.
+
+    An exclusive ``flock`` on ``.lock_<key>`` in the kernel directory, released when the block
+    ends or its process dies. Where none can be taken (no fcntl, a directory that cannot be
+    written, a file system without flock) the block runs unlocked, as before: numba writes its
+    cache files atomically, so side-by-side compiles cost time and memory, not correctness."""
+    if isinstance(model, str):
+        model = get_model(model)
+    if kernels_cached(model, n_tangent, ensemble):
+        yield
+        return
+    try:
+        import fcntl
+
+        directory = kernel_dir()
+        directory.mkdir(parents=True, exist_ok=True)
+        handle = open(directory / f".lock_{kernel_key(model)}", "a")  # noqa: SIM115
+    except (ImportError, OSError):
+        yield
+        return
+    with handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX)
+        except OSError:
+            pass  # no locks on this file system
+        yield
 
 
 def _write_bytecode(path: Path) -> None:
