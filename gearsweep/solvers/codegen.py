@@ -223,6 +223,8 @@ def compile_lock(model: Model | str, n_tangent: int = 1, ensemble: bool = False)
         directory.mkdir(parents=True, exist_ok=True)
         handle = open(directory / f".lock_{kernel_key(model)}", "a")  # noqa: SIM115
     except (ImportError, OSError):
+        handle = None  # the block runs outside the except clause: no context for its errors
+    if handle is None:
         yield
         return
     with handle:
