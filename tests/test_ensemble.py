@@ -7,6 +7,7 @@ O(1) over the run and show in the exponent).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -249,6 +250,8 @@ def test_multi_dof_and_reset_models_lanes_equal_scalar(name, key, values):
         model = get_model(canonical_name(str(EXAMPLES / "models" / f"{name[9:]}.py")))
     else:
         model = get_model(name)
+    if name == "spur_3dof":  # runs one point at a time; its 16 lanes stay covered (6 states)
+        model = dataclasses.replace(model, ensemble_lanes=16)
     base = model.defaults()
     if key is None:  # vary the first scalar parameter by ±10 %
         key = model.scalar_parameter_names()[0]

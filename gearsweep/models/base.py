@@ -334,8 +334,9 @@ class Model:
     def lanes(self) -> int:
         """Lanes of the ensemble kernel: ``ensemble_lanes``, else 16 for up to 8 states and 1
         (no ensemble: ``solver.ensemble: auto`` integrates one point at a time) above, where
-        lockstep did not pay in the measurements (benchmarks/README.md, "ensemble": 1.8x for
-        sbg_mesh, 1.07x for spur_3dof, 0.83x for sbg_8dof at 8 lanes)."""
+        lockstep did not pay in the measurements (benchmarks/README.md, "ensemble": 1.7-1.9x
+        for sbg_mesh, 1.66x and 1.75x for synthetic chains of 4 and 6 states, 0.79x for
+        sbg_8dof at 8 lanes; spur_3dof, 0.83x, sets 1)."""
         if self.ensemble_lanes > 0:
             return int(self.ensemble_lanes)
         return 16 if self.dim <= 8 else 1

@@ -679,4 +679,8 @@ MODEL = Model(
     derived=derived,
     cross_check=_cross_check,
     physical=PHYSICAL,
+    # one point at a time: in lockstep its step was slower (16 lanes: 0.83x the scalar
+    # kernel's speed with one exponent, 0.54x with six; 8 and 4 lanes 0.82x, 0.81x), where a
+    # synthetic 6-state chain gains 1.75x (benchmarks/README.md, "ensemble")
+    ensemble_lanes=1,
 )
