@@ -131,3 +131,36 @@ def test_a_cached_kernel_is_loaded_without_the_lock(tmp_path, monkeypatch):
     with compile_lock(mesh, 1, True):
         held.append((tmp_path / ".lock_gearsweep_models_sbg_mesh").exists())
     assert held == [False]  # cached: no lock file taken
+
+
+@pytest.mark.parametrize(
+    "method, exponents, ensemble, want",
+    [("variational", 2, True, (2, True)), ("two_trajectory", 1, False, (0, False))],
+)
+def test_workers_preload_the_kernel_of_the_studys_method(
+    monkeypatch, method, exponents, ensemble, want
+):
+    """A worker loads, under the lock, the kernel its tasks call: the two-trajectory estimate's
+    has no tangent vectors (a kernel of its own), the variational one has one per exponent."""
+    from gearsweep.runner.pool import preload_kernels
+    from gearsweep.solvers import codegen, point
+
+    seen = {}
+
+    class Held:
+        def __init__(self, model, n_tangent, lanes):
+            seen["lock"] = (n_tangent, lanes)
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+    monkeypatch.setattr(codegen, "compile_lock", Held)
+    monkeypatch.setattr(point, "short_run", lambda m, p, y, k, how: seen.update(run=(k, how)))
+    monkeypatch.setattr(point, "short_run_lanes", lambda m, p, y, k: seen.update(lanes=k))
+    assert preload_kernels("sbg_mesh", exponents, ensemble, method) == os.getpid()
+    assert seen["lock"] == want
+    assert seen["run"] == (exponents, method)
+    assert ("lanes" in seen) is ensemble

@@ -53,7 +53,7 @@ def test_killed_worker_has_its_tasks_rerun_with_the_same_numbers():
     with TaskPool(1) as inline:
         reference = Evaluations.concatenate(inline.map(tasks))
     killed = threading.Event()
-    with TaskPool(2, backend="dask", preload=("sbg_mesh", 1, True)) as pool:
+    with TaskPool(2, backend="dask", preload=("sbg_mesh", 1, True, "variational")) as pool:
         pids = list(pool._client.run(os.getpid).values())
         assert len(pids) == 2
 

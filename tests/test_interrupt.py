@@ -323,10 +323,18 @@ def test_sigkill_in_the_stochastic_part_then_resume(tmp_path):
 def test_sigterm_while_draws_run_ahead_then_resume(tmp_path):
     """SIGTERM during the stochastic part on two jobs, while the worker computes draws ahead of
     the map's rounds (a feeder thread hands them over): the run stops with 143 at once, leaves
-    no worker, and the resumed store holds the uninterrupted record."""
+    no worker, and the resumed store holds the uninterrupted record. The signal comes at half
+    and at four fifths of an uninterrupted two-job run's time (measured here: fixed delays
+    fell after the end once the runs got faster)."""
     path, want = stochastic_reference(tmp_path)
-    for delay in (3.0, 5.0):
-        out = tmp_path / f"t{delay}.h5"
+    t0 = time.perf_counter()
+    full = gearsweep("run", path, "--out", tmp_path / "full.h5", "-q", "-j", 2)
+    output = full.communicate(timeout=300)[0].decode()
+    length = time.perf_counter() - t0
+    assert full.returncode == 0, output
+    assert_same_stochastic(want, tmp_path / "full.h5")
+    for delay in (0.5 * length, 0.8 * length):
+        out = tmp_path / f"t{delay:.2f}.h5"
         proc = gearsweep("run", path, "--out", out, "-q", "-j", 2)
         time.sleep(delay)
         proc.send_signal(signal.SIGTERM)

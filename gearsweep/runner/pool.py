@@ -135,27 +135,33 @@ def _loky_executor(workers: int):
     )
 
 
-def preload_kernels(model_name: str, exponents: int, ensemble: bool) -> int:
+def preload_kernels(
+    model_name: str, exponents: int, ensemble: bool, method: str = "variational"
+) -> int:
     """Load (from numba's cache) the kernels a study's points call, in this process: what a
-    worker does first, so that its first task computes at once. Returns the process id."""
+    worker does first, so that its first task computes at once. ``method`` is the study's
+    Lyapunov method (the two-trajectory estimate has a kernel of its own, without tangent
+    vectors). Returns the process id."""
     from gearsweep.models import get_model
-    from gearsweep.solvers.codegen import compile_lock
-    from gearsweep.solvers.point import short_run, short_run_lanes
+    from gearsweep.solvers import codegen, point
 
     model = get_model(model_name)
     params = model.defaults()
     y0 = model.default_initial_state(params)
+    n_tangent = 0 if method == "two_trajectory" else exponents
     try:
-        with compile_lock(model, exponents, ensemble):  # a host's workers compile once
-            short_run(model, params, y0, exponents)
+        with codegen.compile_lock(model, n_tangent, ensemble):  # a host's workers compile once
+            point.short_run(model, params, y0, exponents, method)
             if ensemble:
-                short_run_lanes(model, params, y0, exponents)
+                point.short_run_lanes(model, params, y0, exponents)
     except Exception:  # noqa: BLE001 - only a head start: the tasks report real failures
         pass
     return os.getpid()
 
 
-def prestart_workers(jobs: int, model_name: str, exponents: int, ensemble: bool) -> None:
+def prestart_workers(
+    jobs: int, model_name: str, exponents: int, ensemble: bool, method: str = "variational"
+) -> None:
     """Start the ``jobs - 1`` loky workers of a run now and have each load the kernels, while
     the parent goes on with its own start (the kernel warm-up, the plan, the store): the
     executor is joblib's reusable one, which :class:`TaskPool` then finds running. Measured
@@ -164,7 +170,7 @@ def prestart_workers(jobs: int, model_name: str, exponents: int, ensemble: bool)
         return
     executor = _loky_executor(jobs - 1)
     for _ in range(jobs - 1):
-        executor.submit(preload_kernels, model_name, exponents, ensemble)
+        executor.submit(preload_kernels, model_name, exponents, ensemble, method)
 
 
 class _Ahead:
@@ -324,7 +330,8 @@ class TaskPool:
     jobs : worker processes (1 and backend loky: in-process, no workers)
     backend : ``"loky"`` or ``"dask"``
     scheduler : Dask scheduler address; None starts a local cluster of ``jobs`` workers
-    preload : (model name, exponents, ensemble) whose kernels each Dask worker loads first
+    preload : (model name, exponents, ensemble, Lyapunov method): the arguments of
+        :func:`preload_kernels`, which each Dask worker runs first
     start_method : ``fork`` or ``spawn`` (:func:`resolve_start_method`), local workers only
     """
 
@@ -333,7 +340,7 @@ class TaskPool:
         jobs: int,
         backend: str = "loky",
         scheduler: str | None = None,
-        preload: tuple[str, int, bool] | None = None,
+        preload: tuple[str, int, bool, str] | None = None,
         start_method: str = "spawn",
     ) -> None:
         self.preload = preload

@@ -350,7 +350,11 @@ def run_study(
         # fresh workers start while this process loads its kernels and plans (forked ones
         # start after it, as its copies, in TaskPool)
         prestart_workers(
-            jobs, study.model.name, study.analysis.lyapunov.exponents, wants_ensemble(study)
+            jobs,
+            study.model.name,
+            study.analysis.lyapunov.exponents,
+            wants_ensemble(study),
+            study.analysis.lyapunov.method,
         )
     warm_up(study)  # before anything is written: a model that does not compile is bad input
     _prepare_folder(out)
@@ -410,6 +414,7 @@ def _run_locked(
                     study.model.name,
                     study.analysis.lyapunov.exponents,
                     wants_ensemble(study),
+                    study.analysis.lyapunov.method,
                 )
                 with TaskPool(used, backend, scheduler, preload, start) as pool:
                     pool.run(sweep.first_tasks(), sweep.on_result)
