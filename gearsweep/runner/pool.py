@@ -148,9 +148,10 @@ def preload_kernels(
     model = get_model(model_name)
     params = model.defaults()
     y0 = model.default_initial_state(params)
-    n_tangent = 0 if method == "two_trajectory" else exponents
     try:
-        with codegen.compile_lock(model, n_tangent, ensemble):  # a host's workers compile once
+        with codegen.compile_lock(
+            model, point.kernel_tangents(method, exponents), ensemble
+        ):  # a host's workers compile once
             point.short_run(model, params, y0, exponents, method)
             if ensemble:
                 point.short_run_lanes(model, params, y0, exponents)

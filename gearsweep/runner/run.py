@@ -36,7 +36,12 @@ from gearsweep.runner.plan import (
 from gearsweep.runner.pool import RunError, TaskPool, prestart_workers, resolve_start_method
 from gearsweep.runner.sweep import SweepDriver
 from gearsweep.solvers.codegen import compile_lock
-from gearsweep.solvers.point import ensemble_available, short_run, short_run_lanes
+from gearsweep.solvers.point import (
+    ensemble_available,
+    kernel_tangents,
+    short_run,
+    short_run_lanes,
+)
 from gearsweep.solvers.status import is_failure
 from gearsweep.store import (
     OutputBusy,
@@ -213,7 +218,7 @@ def warm_up(study: Study) -> float:
     source = _model_file(model)
     k = study.analysis.lyapunov.exponents
     # spawned workers load the same kernels meanwhile: they wait for this compile
-    n_tangent = 0 if study.analysis.lyapunov.method == "two_trajectory" else k
+    n_tangent = kernel_tangents(study.analysis.lyapunov.method, k)
     with compile_lock(model, n_tangent, wants_ensemble(study)):
         try:
             short_run(

@@ -61,6 +61,13 @@ class PointResult:
         return st.MESSAGES.get(self.status, f"status {self.status}")
 
 
+def kernel_tangents(method: str, exponents: int) -> int:
+    """Tangent vectors of the kernel :func:`integrate` calls for a Lyapunov ``method``: none
+    for the two-trajectory estimate (its second trajectory instead), one per exponent for the
+    variational one (a kernel per count: see :func:`~gearsweep.solvers.codegen.kernel_module`)."""
+    return 0 if method == "two_trajectory" else int(exponents)
+
+
 def initial_tangents(dim: int, k: int) -> np.ndarray:
     """(dim, k) fixed orthonormal start vectors, not aligned with any state axis."""
     a = np.eye(dim) + 0.5 * np.ones((dim, dim)) + 0.25 * np.tri(dim, dim, -1)
